@@ -1,0 +1,1 @@
+# powderflow::analysis depends on powderflow::io only.

@@ -1,0 +1,42 @@
+#include <boost/program_options.hpp>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "io/scene.h"
+
+namespace po = boost::program_options;
+
+namespace powderflow::apps {
+
+int cmd_check_scene(const Args& args) {
+  po::options_description opts("powderflow check-scene SCENE.ini [--set key=value ...]");
+  std::string path;
+  std::vector<std::string> overrides;
+  opts.add_options()("help,h", "this help")("keys", "print every scene key as a Markdown table and exit")("scene", po::value(&path), "scene file")(
+      "set", po::value(&overrides)->composing(), "override a key, e.g. --set run.time_step=1e-4");
+  po::positional_options_description pos;
+  pos.add("scene", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  if (vm.count("keys")) {
+    std::cout << "| key | unit | default | allowed | meaning |\n| --- | --- | --- | --- | --- |\n";
+    for (const auto& k : io::scene_keys()) {
+      std::cout << "| `" << k.key << "` | " << k.unit << " | " << (k.default_value.empty() ? "required" : k.default_value)
+                << " | " << k.allowed << " | " << k.description << " |\n";
+    }
+    return 0;
+  }
+  po::notify(vm);
+  if (path.empty()) throw std::runtime_error("expected a scene file: powderflow check-scene SCENE.ini");
+  const io::Scene scene = io::read_scene(path, overrides);
+  std::cout << "# " << path << ": valid; " << scene.bulk.count << " bulk, " << scene.lubricant.count
+            << " lubricant particles\n"
+            << io::to_ini(scene);
+  return 0;
+}
+
+}  // namespace powderflow::apps

@@ -1,0 +1,15 @@
+// Subcommands of the powderflow program. Each is a thin layer over the
+// libraries: parse options, call io/sim/analysis/viz, report.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace powderflow::apps {
+
+// args excludes the program name and the subcommand name.
+using Args = std::vector<std::string>;
+
+int cmd_check_scene(const Args& args);
+
+}  // namespace powderflow::apps

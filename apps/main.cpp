@@ -1,0 +1,57 @@
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <string_view>
+
+#include "apps/commands.h"
+
+namespace {
+
+struct Command {
+  std::string_view name;
+  int (*run)(const powderflow::apps::Args&);
+  std::string_view summary;
+};
+
+// Only subcommands that are built are listed: no stubs.
+constexpr Command kCommands[] = {
+    {"check-scene", powderflow::apps::cmd_check_scene,
+     "validate a scene file and print it fully resolved"},
+};
+
+void usage(std::ostream& out) {
+  out << "usage: powderflow <command> [options]\n\ncommands:\n";
+  for (const auto& c : kCommands) {
+    out << "  " << c.name << std::string(16 - c.name.size(), ' ') << c.summary << "\n";
+  }
+  out << "\n'powderflow <command> --help' describes a command's options.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(std::cerr);
+    return 2;
+  }
+  const std::string_view name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    usage(std::cout);
+    return 0;
+  }
+  for (const auto& c : kCommands) {
+    if (c.name == name) {
+      powderflow::apps::Args args(argv + 2, argv + argc);
+      try {
+        return c.run(args);
+      } catch (const std::exception& e) {
+        std::cerr << "powderflow " << name << ": error: " << e.what() << "\n";
+        return 1;
+      }
+    }
+  }
+  std::cerr << "powderflow: unknown command '" << name << "'\n";
+  usage(std::cerr);
+  return 2;
+}

@@ -1,0 +1,1 @@
+# powderflow::sim depends on powderflow::io only.

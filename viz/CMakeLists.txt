@@ -1,0 +1,1 @@
+# powderflow::viz depends on powderflow::io only.

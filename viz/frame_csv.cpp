@@ -1,0 +1,157 @@
+#include "viz/frame_csv.h"
+
+#include <charconv>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+
+namespace powderflow::viz {
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split(std::string_view line) {
+  std::vector<std::string_view> cells;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    cells.push_back(trim(line.substr(start, comma - start)));
+    if (comma == std::string_view::npos) return cells;
+    start = comma + 1;
+  }
+}
+
+bool skip_line(std::string_view line) {
+  const auto t = trim(line);
+  return t.empty() || t.front() == '#';
+}
+
+double parse_number(std::string_view cell, const std::filesystem::path& path, std::int64_t line,
+                    const std::string& column) {
+  double value = 0;
+  const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
+  if (ec != std::errc() || ptr != cell.data() + cell.size()) {
+    if (cell == "nan" || cell == "NaN") return std::numeric_limits<double>::quiet_NaN();
+    throw std::runtime_error(path.string() + ":" + std::to_string(line) + ": column '" + column +
+                             "': expected a number, got '" + std::string(cell) + "'");
+  }
+  return value;
+}
+
+}  // namespace
+
+FrameCsv::FrameCsv(std::filesystem::path path, std::vector<std::string> columns)
+    : path_(std::move(path)), names_(std::move(columns)) {
+  std::ifstream in(path_, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + path_.string());
+  std::string line;
+  std::int64_t line_number = 0;
+  bool have_header = false;
+  while (!have_header && std::getline(in, line)) {
+    ++line_number;
+    if (skip_line(line)) continue;
+    have_header = true;
+    const auto header = split(line);
+    num_columns_ = static_cast<int>(header.size());
+    for (const auto& name : names_) {
+      int found = -1;
+      for (int c = 0; c < num_columns_; ++c) {
+        if (header[c] == name) found = c;
+      }
+      if (found < 0) {
+        throw std::runtime_error(path_.string() + ":" + std::to_string(line_number) +
+                                 ": header has no column '" + name + "' (header: " + line + ")");
+      }
+      column_index_.push_back(found);
+    }
+    for (int c = 0; c < num_columns_; ++c) {
+      if (header[c] == "frame") frame_column_ = c;
+    }
+  }
+  if (!have_header) throw std::runtime_error(path_.string() + ": empty file, expected a header line");
+
+  // Index contiguous runs of rows with the same frame.
+  std::int64_t current = std::numeric_limits<std::int64_t>::min();
+  Span span;
+  std::streamoff pos = in.tellg();
+  auto close_span = [&](std::streamoff end) {
+    if (current == std::numeric_limits<std::int64_t>::min()) return;
+    span.end = end;
+    spans_[current].push_back(span);
+  };
+  while (std::getline(in, line)) {
+    ++line_number;
+    const std::streamoff next = in.tellg();
+    if (!skip_line(line)) {
+      std::int64_t frame = 0;
+      if (frame_column_ >= 0) {
+        const auto cells = split(line);
+        if (static_cast<int>(cells.size()) <= frame_column_) {
+          throw std::runtime_error(path_.string() + ":" + std::to_string(line_number) + ": expected " +
+                                   std::to_string(num_columns_) + " columns");
+        }
+        frame = static_cast<std::int64_t>(parse_number(cells[frame_column_], path_, line_number, "frame"));
+      }
+      if (frame != current) {
+        close_span(pos);
+        current = frame;
+        span = Span{pos, 0, line_number};
+      }
+    }
+    pos = next < 0 ? pos + static_cast<std::streamoff>(line.size()) + 1 : next;
+  }
+  close_span(pos);
+}
+
+std::vector<std::vector<double>> FrameCsv::rows(std::int64_t frame) const {
+  std::vector<std::vector<double>> out(names_.size());
+  const auto it = spans_.find(frame_column_ >= 0 ? frame : 0);
+  if (it == spans_.end()) return out;
+  std::ifstream in(path_, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + path_.string());
+  std::string line;
+  for (const auto& span : it->second) {
+    in.clear();
+    in.seekg(span.begin);
+    std::int64_t line_number = span.first_line;
+    while (in.tellg() < span.end && std::getline(in, line)) {
+      if (!skip_line(line)) {
+        const auto cells = split(line);
+        if (static_cast<int>(cells.size()) != num_columns_) {
+          throw std::runtime_error(path_.string() + ":" + std::to_string(line_number) + ": expected " +
+                                   std::to_string(num_columns_) + " columns, found " +
+                                   std::to_string(cells.size()));
+        }
+        for (std::size_t c = 0; c < names_.size(); ++c) {
+          out[c].push_back(parse_number(cells[column_index_[c]], path_, line_number, names_[c]));
+        }
+      }
+      ++line_number;
+      if (in.tellg() < 0) break;
+    }
+  }
+  return out;
+}
+
+std::vector<double> particle_values(const FrameCsv& csv, std::int64_t frame_index,
+                                    const io::Frame& frame) {
+  const auto columns = csv.rows(frame_index);  // {id, quantity}
+  std::unordered_map<std::int64_t, std::size_t> index;
+  const auto& p = frame.particles;
+  index.reserve(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) index.emplace(p.id[i], i);
+  std::vector<double> values(p.size(), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t r = 0; r < columns[0].size(); ++r) {
+    const auto it = index.find(static_cast<std::int64_t>(columns[0][r]));
+    if (it != index.end()) values[it->second] = columns[1][r];
+  }
+  return values;
+}
+
+}  // namespace powderflow::viz
