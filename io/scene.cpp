@@ -193,7 +193,7 @@ std::vector<KeyDef> make_keys() {
   add(real_key("box.length_y", "d_p", 5, kPositive, "periodic box width across the flow (y)", &Scene::length_y));
   add(real_key("box.inclination", "degree", 24, Range{0, 90, false, true},
                "chute angle to the horizontal; gravity is tilted by it", &Scene::inclination_deg));
-  add(real_key("box.gravity", "g", 1, kPositive, "magnitude of gravity", &Scene::gravity));
+  add(real_key("box.gravity", "g", 1, kNonNegative, "magnitude of gravity (0 for collision tests)", &Scene::gravity));
 
   const std::vector<std::pair<std::string, SizeDistribution>> distributions = {
       {"uniform", SizeDistribution::kUniform}, {"gaussian", SizeDistribution::kGaussian}};

@@ -1,0 +1,164 @@
+#include "io/liggghts_deck.h"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace powderflow::io {
+
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest exact round trip
+  return std::string(buf, r.ptr);
+}
+
+// LIGGGHTS peratomtypepair: N then the row-major N x N matrix (must be symmetric).
+template <class Get>
+std::string type_pair_matrix(Get get) {
+  std::string s = std::to_string(kNumSpecies);
+  for (int a = 0; a < kNumSpecies; ++a) {
+    for (int b = 0; b < kNumSpecies; ++b) s += " " + num(get(a, b));
+  }
+  return s;
+}
+
+void check_expressible(const Scene& scene) {
+  if (scene.normal_model != NormalModel::kHertz) {
+    throw std::runtime_error(
+        "export-liggghts: contact.normal_model = hertz-stiffness is not exported (LIGGGHTS's hertz/stiffness takes "
+        "raw k and gamma per pair); use contact.normal_model = hertz");
+  }
+  if (scene.tangential_model != TangentialModel::kLiggghts) {
+    throw std::runtime_error(
+        "export-liggghts: contact.tangential_model = lammps has no LIGGGHTS equivalent; use liggghts");
+  }
+}
+
+}  // namespace
+
+std::string liggghts_data_text(const Frame& frame) {
+  const auto& p = frame.particles;
+  std::ostringstream out;
+  double z_lo = frame.box.lo[2], z_hi = frame.box.hi[2];
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    z_lo = std::min(z_lo, p.z[i] - p.radius[i]);
+    z_hi = std::max(z_hi, p.z[i] + p.radius[i]);
+  }
+  out << "LIGGGHTS data file written by powderflow (types: 1 bulk, 2 lubricant, 3 bed)\n\n"
+      << p.size() << " atoms\n"
+      << kNumSpecies << " atom types\n\n"
+      << num(frame.box.lo[0]) << " " << num(frame.box.hi[0]) << " xlo xhi\n"
+      << num(frame.box.lo[1]) << " " << num(frame.box.hi[1]) << " ylo yhi\n"
+      << num(z_lo) << " " << num(z_hi) << " zlo zhi\n\nAtoms\n\n";
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double d = 2 * p.radius[i];
+    const double density = p.mass[i] / (M_PI / 6 * d * d * d);
+    out << p.id[i] << " " << p.species[i] + 1 << " " << num(d) << " " << num(density) << " " << num(p.x[i]) << " "
+        << num(p.y[i]) << " " << num(p.z[i]) << "\n";
+  }
+  out << "\nVelocities\n\n";
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    out << p.id[i] << " " << num(p.vx[i]) << " " << num(p.vy[i]) << " " << num(p.vz[i]) << " " << num(p.wx[i]) << " "
+        << num(p.wy[i]) << " " << num(p.wz[i]) << "\n";
+  }
+  return out.str();
+}
+
+std::string liggghts_input_text(const Scene& scene, const Frame& initial, const LiggghtsDeckOptions& options) {
+  check_expressible(scene);
+  const std::int64_t run_steps =
+      options.run_steps >= 0 ? options.run_steps : std::llround(scene.duration / scene.time_step);
+  const std::int64_t dump_every = options.dump_every > 0
+                                      ? options.dump_every
+                                      : std::max<std::int64_t>(1, std::llround(scene.output_interval / scene.time_step));
+  const double skin = options.skin > 0 ? options.skin : 0.4 * scene.lubricant.diameter;
+  const double theta = scene.inclination_deg * M_PI / 180;
+  bool any_bed = false;
+  for (auto s : initial.particles.species) any_bed = any_bed || s == kBed;
+
+  std::ostringstream in;
+  in << "# LIGGGHTS 3.8 input written by powderflow from scene '" << scene.name << "' (" << scene.source << ")\n"
+     << "# Run: liggghts -in " << "in.scene" << "   or   mpirun -np 2 liggghts -in in.scene\n"
+     << "# Units are the scene's reduced units (d_p = m_p = g = 1) under `units lj`.\n"
+     << "# Mapping (docs/liggghts.md): one Young's modulus and Poisson ratio for every type;\n"
+     << "# restitution, friction and SJKR cohesion energy density per type pair; types 1 bulk, 2 lubricant, 3 bed.\n\n"
+     << "atom_style granular\natom_modify map array\nboundary p p m\nnewton off\n"
+     << "communicate single vel yes\nunits lj\nprocessors * 1 1\n\n"
+     << "read_data " << options.data_file << "\n\n"
+     << "neighbor " << num(skin) << " bin\nneigh_modify delay 0\n\n"
+     << "fix m1 all property/global youngsModulus peratomtype " << num(scene.youngs_modulus) << " "
+     << num(scene.youngs_modulus) << " " << num(scene.youngs_modulus) << "\n"
+     << "fix m2 all property/global poissonsRatio peratomtype " << num(scene.poisson_ratio) << " "
+     << num(scene.poisson_ratio) << " " << num(scene.poisson_ratio) << "\n"
+     << "fix m3 all property/global coefficientRestitution peratomtypepair "
+     << type_pair_matrix([&](int a, int b) {
+          // bed-bed never interacts; LIGGGHTS still wants a valid value there.
+          if (a == kBed && b == kBed) return scene.pair[kBulk][kBed].restitution;
+          return options.restitution_set ? options.restitution[a][b] : scene.pair[a][b].restitution;
+        })
+     << "\n"
+     << "fix m4 all property/global coefficientFriction peratomtypepair "
+     << type_pair_matrix([&](int a, int b) {
+          return a == kBed && b == kBed ? scene.pair[kBulk][kBed].friction : scene.pair[a][b].friction;
+        })
+     << "\n"
+     << "fix m5 all property/global cohesionEnergyDensity peratomtypepair "
+     << type_pair_matrix([&](int a, int b) { return a == kBed && b == kBed ? 0.0 : scene.pair[a][b].cohesion; })
+     << "\n\n"
+     << "pair_style gran model hertz tangential history cohesion "
+     << (scene.cohesion_model == CohesionModel::kSjkr ? "sjkr" : "sjkr2")
+     << (scene.tangential_reduce ? " tangential_reduce on" : "") << "\npair_coeff * *\n\n"
+     << "timestep " << num(scene.time_step) << "\n\n"
+     << "group bed type 3\ngroup mobile subtract all bed\n"
+     << "fix integrate mobile nve/sphere\n";
+  if (scene.gravity > 0) {
+    in << "fix gravity mobile gravity " << num(scene.gravity) << " vector " << num(std::sin(theta)) << " 0 "
+       << num(-std::cos(theta)) << "\n";
+  }
+  if (scene.bed_backing_wall && any_bed) {
+    in << "# Backing wall at the bed centres' height, on mobile particles only (bed material, type 3).\n"
+       << "fix backing mobile wall/gran model hertz tangential history cohesion "
+       << (scene.cohesion_model == CohesionModel::kSjkr ? "sjkr" : "sjkr2")
+       << " primitive type 3 zplane 0.0\n";
+  }
+  in << "\ncompute ke mobile ke\nthermo_style custom step atoms c_ke\nthermo " << options.thermo_every
+     << "\nthermo_modify lost ignore norm no\n\n"
+     << "# Full precision: contact counts from dumps need it (docs/analysis.md).\n"
+     << "dump traj all custom " << dump_every << " " << options.dump_file
+     << " id type x y z vx vy vz omegax omegay omegaz radius\n"
+     << "dump_modify traj sort id format \"%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\"\n\n"
+     << "run " << run_steps << "\n";
+  return in.str();
+}
+
+void write_liggghts_deck(const Scene& scene, const Frame& initial, const std::string& input_path,
+                         const LiggghtsDeckOptions& options, bool overwrite) {
+  namespace fs = std::filesystem;
+  const std::string input = liggghts_input_text(scene, initial, options);  // validates first
+  const fs::path data_path = fs::path(input_path).parent_path() / options.data_file;
+  for (const fs::path& p : {fs::path(input_path), data_path}) {
+    if (!overwrite && fs::exists(p)) {
+      throw std::runtime_error(p.string() + ": exists; pass --force to overwrite");
+    }
+  }
+  auto write = [](const fs::path& p, const std::string& text) {
+    const fs::path tmp = p.string() + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::binary);
+      if (!out) throw std::runtime_error(p.string() + ": cannot write (check the folder exists and is writable)");
+      out << text;
+      out.flush();
+      if (!out) throw std::runtime_error(p.string() + ": write failed (disk full?)");
+    }
+    fs::rename(tmp, p);  // never leave a half-written deck under the final name
+  };
+  write(data_path, liggghts_data_text(initial));
+  write(input_path, input);
+}
+
+}  // namespace powderflow::io

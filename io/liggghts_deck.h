@@ -1,0 +1,41 @@
+// Export of a scene and its initial state as a LIGGGHTS 3.8 input deck, so a
+// run too large for one machine goes to LIGGGHTS under MPI and comes back to
+// the same analysis (its `dump custom` files are read by io/liggghts_dump.h).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "io/frame.h"
+#include "io/scene.h"
+
+namespace powderflow::io {
+
+struct LiggghtsDeckOptions {
+  std::string data_file = "data.scene";        // written next to the input
+  std::string dump_file = "dump.scene";        // LIGGGHTS writes it, relative to its cwd
+  std::int64_t run_steps = -1;                 // -1: scene duration / time step
+  std::int64_t dump_every = -1;                // -1: scene output interval / time step
+  std::int64_t thermo_every = 1000;
+  double skin = -1;                            // -1: 0.4 lubricant diameters
+  // Restitution handed to LIGGGHTS per species pair. Defaults to the scene's;
+  // the engine passes its calibrated effective values when it calibrates.
+  std::array<std::array<double, kNumSpecies>, kNumSpecies> restitution{};
+  bool restitution_set = false;
+};
+
+// Writes `input_path` (the deck) and options.data_file beside it (same folder).
+// Throws std::runtime_error naming the setting LIGGGHTS cannot express, or the
+// path that cannot be written. Refuses to overwrite unless overwrite is true.
+void write_liggghts_deck(const Scene& scene, const Frame& initial, const std::string& input_path,
+                         const LiggghtsDeckOptions& options, bool overwrite);
+
+// The LIGGGHTS data file (atom_style granular) of a frame: types are species
+// codes + 1, with diameters, densities, positions and velocities in full precision.
+std::string liggghts_data_text(const Frame& frame);
+
+// The input deck alone (no file access).
+std::string liggghts_input_text(const Scene& scene, const Frame& initial, const LiggghtsDeckOptions& options);
+
+}  // namespace powderflow::io
