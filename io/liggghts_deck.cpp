@@ -49,7 +49,7 @@ std::string liggghts_data_text(const Frame& frame) {
     z_lo = std::min(z_lo, p.z[i] - p.radius[i]);
     z_hi = std::max(z_hi, p.z[i] + p.radius[i]);
   }
-  out << "LIGGGHTS data file written by powderflow (types: 1 bulk, 2 lubricant, 3 bed)\n\n"
+  out << "LIGGGHTS data file written by powderflow (types: 1 bulk, 2 lubricant, 3 bed; atom ID = id + 1)\n\n"
       << p.size() << " atoms\n"
       << kNumSpecies << " atom types\n\n"
       << num(frame.box.lo[0]) << " " << num(frame.box.hi[0]) << " xlo xhi\n"
@@ -58,12 +58,12 @@ std::string liggghts_data_text(const Frame& frame) {
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double d = 2 * p.radius[i];
     const double density = p.mass[i] / (M_PI / 6 * d * d * d);
-    out << p.id[i] << " " << p.species[i] + 1 << " " << num(d) << " " << num(density) << " " << num(p.x[i]) << " "
+    out << p.id[i] + kLiggghtsIdOffset << " " << p.species[i] + 1 << " " << num(d) << " " << num(density) << " " << num(p.x[i]) << " "
         << num(p.y[i]) << " " << num(p.z[i]) << "\n";
   }
   out << "\nVelocities\n\n";
   for (std::size_t i = 0; i < p.size(); ++i) {
-    out << p.id[i] << " " << num(p.vx[i]) << " " << num(p.vy[i]) << " " << num(p.vz[i]) << " " << num(p.wx[i]) << " "
+    out << p.id[i] + kLiggghtsIdOffset << " " << num(p.vx[i]) << " " << num(p.vy[i]) << " " << num(p.vz[i]) << " " << num(p.wx[i]) << " "
         << num(p.wy[i]) << " " << num(p.wz[i]) << "\n";
   }
   return out.str();

@@ -12,6 +12,9 @@
 
 namespace powderflow::io {
 
+// LIGGGHTS atom IDs start at 1; powderflow ids start at 0.
+inline constexpr std::int64_t kLiggghtsIdOffset = 1;
+
 struct LiggghtsDeckOptions {
   std::string data_file = "data.scene";        // written next to the input
   std::string dump_file = "dump.scene";        // LIGGGHTS writes it, relative to its cwd

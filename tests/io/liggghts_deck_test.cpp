@@ -31,7 +31,7 @@ io::Frame head_on(int species, double radius, double mass, double v) {
   f.box.hi = {5, 5, 10};
   f.particles.resize(3);
   auto& p = f.particles;
-  p.id[2] = 3;
+  p.id[2] = 2;
   p.species[2] = io::kBulk;
   p.radius[2] = 0.5;
   p.mass[2] = 1;
@@ -39,7 +39,7 @@ io::Frame head_on(int species, double radius, double mass, double v) {
   p.z[2] = 0.5;
   p.vx[2] = p.vy[2] = p.vz[2] = p.wx[2] = p.wy[2] = p.wz[2] = 0;
   for (int i = 0; i < 2; ++i) {
-    p.id[i] = i + 1;
+    p.id[i] = i;  // LIGGGHTS atom IDs 1 and 2
     p.species[i] = species;
     p.radius[i] = radius;
     p.mass[i] = mass;
