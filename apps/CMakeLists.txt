@@ -1,5 +1,16 @@
 add_executable(powderflow
   main.cpp
+  cmd_analyze.cpp
   cmd_check_scene.cpp
+  cmd_export_liggghts.cpp
+  cmd_export_vtk.cpp
+  cmd_info.cpp
+  cmd_render.cpp
+  cmd_run.cpp
+  frame_selection.cpp
 )
 target_link_libraries(powderflow PRIVATE powderflow::io)
+# viz renders through VTK; its autoinit is set on powderflow_viz (viz/CMakeLists.txt).
+target_link_libraries(powderflow PRIVATE powderflow::viz)
+target_link_libraries(powderflow PRIVATE powderflow::sim)
+target_link_libraries(powderflow PRIVATE powderflow::analysis)

@@ -16,8 +16,18 @@ struct Command {
 
 // Only subcommands that are built are listed: no stubs.
 constexpr Command kCommands[] = {
+    {"analyze", powderflow::apps::cmd_analyze,
+     "contacts, coverage, profiles and flow rate of a trajectory (H5MD or LIGGGHTS dumps)"},
     {"check-scene", powderflow::apps::cmd_check_scene,
      "validate a scene file and print it fully resolved"},
+    {"export-liggghts", powderflow::apps::cmd_export_liggghts,
+     "LIGGGHTS 3.8 input deck + data file of a scene (same initial state) for MPI runs"},
+    {"export-vtk", powderflow::apps::cmd_export_vtk,
+     "ParaView files (.vtp/.pvd, contact network, XDMF sidecar) from a trajectory"},
+    {"info", powderflow::apps::cmd_info,
+     "summary of a trajectory: species, frames, steady state, checkpoint, scene"},
+    {"render", powderflow::apps::cmd_render, "off-screen x-z snapshots (PNG) of trajectory frames"},
+    {"run", powderflow::apps::cmd_run, "simulate a scene (fill, settle, chute flow) into an H5MD trajectory"},
 };
 
 void usage(std::ostream& out) {

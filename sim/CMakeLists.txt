@@ -1,1 +1,15 @@
 # powderflow::sim depends on powderflow::io only.
+add_library(powderflow_sim STATIC
+  chute_run.cpp
+  contact_history.cpp
+  engine.cpp
+  neighbor_list.cpp
+  scene_builder.cpp
+  steady_state.cpp
+  collision.cpp
+  contact_law.cpp
+  timestep.cpp
+)
+add_library(powderflow::sim ALIAS powderflow_sim)
+target_link_libraries(powderflow_sim
+  PUBLIC powderflow::io Eigen3::Eigen OpenMP::OpenMP_CXX)

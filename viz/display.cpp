@@ -2,7 +2,9 @@
 
 #include <X11/Xlib.h>
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,7 +15,6 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
-#include <poll.h>
 #include <stdexcept>
 #include <string>
 
@@ -58,8 +59,8 @@ std::string read_display_number(int fd, std::chrono::milliseconds timeout) {
   std::string number;
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return {};
     pollfd p{fd, POLLIN, 0};
     const int ready = ::poll(&p, 1, static_cast<int>(left.count()));
@@ -84,6 +85,7 @@ void start_xvfb(int width, int height) {
   if (::pipe(fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   const std::string screen = std::to_string(width) + "x" + std::to_string(height) + "x24";
   const std::string displayfd = std::to_string(fds[1]);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
   if (pid == 0) {
@@ -94,8 +96,10 @@ void start_xvfb(int width, int height) {
       ::dup2(devnull, STDOUT_FILENO);
       ::dup2(devnull, STDERR_FILENO);
     }
-    // Own process group, so a terminal's Ctrl-C reaches us first and we stop it.
-    ::setpgid(0, 0);
+    // Die with the process that started us, even if it is killed without
+    // running its exit handlers.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(0);
     ::execl(xvfb.c_str(), "Xvfb", "-displayfd", displayfd.c_str(), "-screen", "0", screen.c_str(),
             "-nolisten", "tcp", "-noreset", static_cast<char*>(nullptr));
     ::_exit(127);
@@ -107,7 +111,8 @@ void start_xvfb(int width, int height) {
   std::atexit(stop_xvfb);
   if (number.empty()) {
     stop_xvfb();
-    throw std::runtime_error("Xvfb (" + xvfb + ") did not start within 20 s; try 'xvfb-run -a powderflow ...'");
+    throw std::runtime_error("Xvfb (" + xvfb +
+                             ") did not start within 20 s; try 'xvfb-run -a powderflow ...'");
   }
   const std::string display = ":" + number;
   ::setenv("DISPLAY", display.c_str(), 1);

@@ -7,7 +7,9 @@ namespace powderflow::viz {
 
 // Makes sure $DISPLAY names a reachable X server. If it does not, starts a
 // private Xvfb on a free display number (chosen by Xvfb itself through
-// -displayfd), points $DISPLAY at it, and stops it when the process exits.
+// -displayfd), points $DISPLAY at it, and stops it when the process exits
+// (also when killed: Xvfb gets SIGTERM when the calling thread ends, so call
+// this from the main thread).
 // The screen is at least min_width x min_height. Throws std::runtime_error
 // with the remedy (apt-get install xvfb) when Xvfb is not installed or fails.
 void ensure_display(int min_width = 1920, int min_height = 1200);

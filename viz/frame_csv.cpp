@@ -3,9 +3,9 @@
 #include <charconv>
 #include <fstream>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string_view>
+#include <unordered_map>
 
 namespace powderflow::viz {
 namespace {
@@ -139,8 +139,7 @@ std::vector<std::vector<double>> FrameCsv::rows(std::int64_t frame) const {
   return out;
 }
 
-std::vector<double> particle_values(const FrameCsv& csv, std::int64_t frame_index,
-                                    const io::Frame& frame) {
+std::vector<double> particle_values(const FrameCsv& csv, std::int64_t frame_index, const io::Frame& frame) {
   const auto columns = csv.rows(frame_index);  // {id, quantity}
   std::unordered_map<std::int64_t, std::size_t> index;
   const auto& p = frame.particles;

@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <map>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "io/frame.h"
@@ -45,7 +44,6 @@ class FrameCsv {
 
 // Per-particle values from a FrameCsv opened with columns {"id", quantity},
 // aligned with frame.particles; NaN for particles the CSV does not list.
-std::vector<double> particle_values(const FrameCsv& csv, std::int64_t frame_index,
-                                    const io::Frame& frame);
+std::vector<double> particle_values(const FrameCsv& csv, std::int64_t frame_index, const io::Frame& frame);
 
 }  // namespace powderflow::viz

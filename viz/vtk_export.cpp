@@ -66,11 +66,20 @@ std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -139,8 +148,8 @@ void write_pvd(const std::vector<PvdEntry>& entries, const std::filesystem::path
          "  <Collection>\n";
   out << std::setprecision(17);
   for (const auto& e : entries) {
-    out << "    <DataSet timestep=\"" << e.time << "\" group=\"\" part=\"0\" file=\""
-        << xml_escape(e.file) << "\"/>\n";
+    out << "    <DataSet timestep=\"" << e.time << "\" group=\"\" part=\"0\" file=\"" << xml_escape(e.file)
+        << "\"/>\n";
   }
   out << "  </Collection>\n</VTKFile>\n";
   if (!out) throw std::runtime_error("error writing " + path.string());

@@ -27,8 +27,8 @@ void write_particles_vtp(const io::Frame& frame, const std::vector<PointScalar>&
                          const std::filesystem::path& path);
 
 struct PvdEntry {
-  double time = 0.0;   // tau
-  std::string file;    // relative to the .pvd
+  double time = 0.0;  // tau
+  std::string file;   // relative to the .pvd
 };
 
 // A ParaView collection: opens the series with a time slider.

@@ -12,26 +12,28 @@ namespace {
 // DataItem selecting frame k's [particles][components] slab of a field.
 std::string data_item(const XdmfLayout& layout, const XdmfField& f, std::size_t frame,
                       const std::string& indent) {
-  const std::int64_t n = layout.num_particles;
-  const std::string type = f.integer ? "Int" : "Float";
-  const std::string slab_dims = std::to_string(n) + (f.components > 1 ? " " + std::to_string(f.components) : "");
+  const bool vector = f.components > 1;
+  std::ostringstream slab_dims;  // dimensions of one frame's slab
+  slab_dims << layout.num_particles;
+  if (vector) slab_dims << ' ' << f.components;
   std::ostringstream s;
+  const char* type = f.integer ? "Int" : "Float";
   const std::string source = layout.h5_file + ":" + f.dataset;
   if (!f.time_dependent) {
-    s << indent << "<DataItem Dimensions=\"" << slab_dims << "\" NumberType=\"" << type
+    s << indent << "<DataItem Dimensions=\"" << slab_dims.str() << "\" NumberType=\"" << type
       << "\" Precision=\"" << f.precision << "\" Format=\"HDF\">" << source << "</DataItem>\n";
     return s.str();
   }
-  const std::size_t num_frames = layout.times.size();
-  const bool vector = f.components > 1;
-  s << indent << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << slab_dims
+  // XDMF 2 HyperSlab: rows start / stride / count, one column per dataset
+  // dimension, C order.
+  s << indent << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << slab_dims.str()
     << "\" Type=\"HyperSlab\">\n";
-  // start / stride / count, one column per dataset dimension
-  s << indent << "  <DataItem Dimensions=\"3 " << (vector ? 3 : 2) << "\" Format=\"XML\">" << frame
-    << " 0" << (vector ? " 0" : "") << " 1 1" << (vector ? " 1" : "") << " 1 " << n
-    << (vector ? " " + std::to_string(f.components) : "") << "</DataItem>\n";
-  s << indent << "  <DataItem Dimensions=\"" << num_frames << " " << slab_dims << "\" NumberType=\""
-    << type << "\" Precision=\"" << f.precision << "\" Format=\"HDF\">" << source << "</DataItem>\n";
+  s << indent << "  <DataItem Dimensions=\"3 " << (vector ? 3 : 2) << "\" Format=\"XML\">";
+  s << frame << " 0" << (vector ? " 0" : "") << " 1 1" << (vector ? " 1" : "") << " 1 " << slab_dims.str()
+    << "</DataItem>\n";
+  s << indent << "  <DataItem Dimensions=\"" << layout.times.size() << " " << slab_dims.str()
+    << "\" NumberType=\"" << type << "\" Precision=\"" << f.precision << "\" Format=\"HDF\">" << source
+    << "</DataItem>\n";
   s << indent << "</DataItem>\n";
   return s.str();
 }
@@ -43,6 +45,12 @@ void write_xdmf(const XdmfLayout& layout, const std::filesystem::path& path) {
                                      [](const XdmfField& f) { return f.name == "position"; });
   if (position == layout.fields.end() || position->components != 3) {
     throw std::runtime_error("XDMF layout for " + layout.h5_file + " needs a 3-component 'position' field");
+  }
+  for (const auto& f : layout.fields) {
+    if (f.components != 1 && f.components != 3) {
+      throw std::runtime_error("XDMF field '" + f.name + "': expected 1 or 3 components, got " +
+                               std::to_string(f.components));
+    }
   }
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write " + path.string());
@@ -67,6 +75,25 @@ void write_xdmf(const XdmfLayout& layout, const std::filesystem::path& path) {
   }
   out << "    </Grid>\n  </Domain>\n</Xdmf>\n";
   if (!out) throw std::runtime_error("error writing " + path.string());
+}
+
+XdmfLayout xdmf_layout(const io::H5mdReader& reader, const std::string& h5_file) {
+  XdmfLayout layout;
+  layout.h5_file = h5_file;
+  layout.num_particles = static_cast<std::int64_t>(reader.num_particles());
+  layout.times = reader.times();
+  const int precision = reader.precision() == io::Precision::kFloat32 ? 4 : 8;
+  layout.fields.push_back({"position", "/particles/all/position/value", 3, false, precision, true});
+  layout.fields.push_back({"velocity", "/particles/all/velocity/value", 3, false, precision, true});
+  if (reader.has_angular_velocity()) {
+    layout.fields.push_back(
+        {"angular_velocity", "/particles/all/angular_velocity/value", 3, false, precision, true});
+  }
+  layout.fields.push_back({"id", "/particles/all/id", 1, true, 8, false});
+  layout.fields.push_back({"species", "/particles/all/species", 1, true, 4, false});
+  layout.fields.push_back({"radius", "/particles/all/radius", 1, false, 8, false});
+  layout.fields.push_back({"mass", "/particles/all/mass", 1, false, 8, false});
+  return layout;
 }
 
 }  // namespace powderflow::viz

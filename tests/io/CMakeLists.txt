@@ -1,2 +1,6 @@
 powderflow_add_test(scene_test LABEL unit SOURCES scene_test.cpp LIBS powderflow::io)
 powderflow_add_test(liggghts_deck_test LABEL verification SOURCES liggghts_deck_test.cpp LIBS powderflow::io)
+powderflow_add_test(h5md_writer_test LABEL unit SOURCES h5md_writer_test.cpp LIBS powderflow::io hdf5::hdf5)
+powderflow_add_test(h5md_reader_test LABEL unit SOURCES h5md_reader_test.cpp LIBS powderflow::io hdf5::hdf5)
+powderflow_add_test(liggghts_dump_test LABEL unit SOURCES liggghts_dump_test.cpp LIBS powderflow::io ZLIB::ZLIB)
+powderflow_add_test(json_test LABEL unit SOURCES json_test.cpp LIBS powderflow::io)

@@ -1,0 +1,60 @@
+#include "analysis/averaging/steady_state.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <stdexcept>
+
+namespace powderflow::analysis {
+
+SteadyState detect_steady_state(const std::vector<double>& time, const std::vector<double>& kinetic_energy,
+                                const SteadyStateParams& params) {
+  if (time.size() != kinetic_energy.size()) throw std::invalid_argument("time and KE series differ in length");
+  if (!(params.window > 0) || !(params.tolerance > 0)) {
+    throw std::invalid_argument("steady-state window and tolerance must be > 0");
+  }
+  const std::size_t n = time.size();
+  // Sliding window [s, e) with running sum and monotone deques for min/max.
+  std::deque<std::size_t> lo, hi;
+  double sum = 0;
+  std::size_t e = 0;
+  for (std::size_t s = 0; s < n; ++s) {
+    const double t_end = time[s] + params.window;
+    const double slack = 1e-9 * std::max(1.0, std::abs(t_end));  // sampling round-off
+    while (e < n && time[e] <= t_end + slack) {
+      const double v = kinetic_energy[e];
+      sum += v;
+      while (!lo.empty() && kinetic_energy[lo.back()] >= v) lo.pop_back();
+      while (!hi.empty() && kinetic_energy[hi.back()] <= v) hi.pop_back();
+      lo.push_back(e);
+      hi.push_back(e);
+      ++e;
+    }
+    if (e == n && time[n - 1] < t_end - slack) break;  // the window runs past the series
+    const double mean = sum / static_cast<double>(e - s);
+    const double band = params.tolerance * std::abs(mean);
+    if (kinetic_energy[hi.front()] - mean <= band && mean - kinetic_energy[lo.front()] <= band) {
+      return {true, s, time[s]};
+    }
+    sum -= kinetic_energy[s];
+    if (lo.front() == s) lo.pop_front();
+    if (hi.front() == s) hi.pop_front();
+  }
+  return {};
+}
+
+std::vector<std::size_t> select_instants(std::size_t first, std::size_t available, std::size_t n) {
+  std::vector<std::size_t> out;
+  if (n == 0 || n >= available) {
+    for (std::size_t k = 0; k < available; ++k) out.push_back(first + k);
+    return out;
+  }
+  if (n == 1) return {first + (available - 1) / 2};
+  for (std::size_t k = 0; k < n; ++k) {
+    const double x = static_cast<double>(k) * static_cast<double>(available - 1) / static_cast<double>(n - 1);
+    out.push_back(first + static_cast<std::size_t>(std::llround(x)));
+  }
+  return out;
+}
+
+}  // namespace powderflow::analysis

@@ -1,0 +1,34 @@
+// Steady-state window and averaging instants (docs/analysis.md §Steady state).
+//
+// Paper criterion: the flow is steady once the total kinetic energy stays
+// within +-tolerance of its mean. Here: the steady window starts at the first
+// sample t_s such that every KE sample in [t_s, t_s + window] lies within
+// tolerance * mean of that interval's mean (the interval must lie inside the
+// series); the steady state then lasts to the end of the series.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace powderflow::analysis {
+
+struct SteadyStateParams {
+  double window = 5.0;      // tau
+  double tolerance = 0.01;  // relative KE band
+};
+
+struct SteadyState {
+  bool found = false;
+  std::size_t first = 0;  // index of the first steady sample
+  double time = 0;        // its time, tau
+};
+
+// time must be non-decreasing and as long as kinetic_energy.
+SteadyState detect_steady_state(const std::vector<double>& time, const std::vector<double>& kinetic_energy,
+                                const SteadyStateParams& params);
+
+// n indices spread uniformly over [first, first + available), rounded to the
+// nearest sample; every index when n == 0 or n >= available.
+std::vector<std::size_t> select_instants(std::size_t first, std::size_t available, std::size_t n);
+
+}  // namespace powderflow::analysis

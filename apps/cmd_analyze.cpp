@@ -1,0 +1,636 @@
+// powderflow analyze: contacts, coverage, profiles, flowing layer and flow
+// rate of a trajectory (H5MD or LIGGGHTS dumps), time-averaged over the steady
+// window with block-averaging error bars. Definitions: docs/analysis.md.
+//
+// Two streaming passes: the first reads every frame for the kinetic-energy
+// series (steady-state detection) and the height range; the second analyses
+// the chosen instants. Memory holds one frame plus per-bin accumulators.
+#include <boost/program_options.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <tuple>
+
+#include "analysis/averaging/block_average.h"
+#include "analysis/averaging/steady_state.h"
+#include "analysis/contacts/contacts.h"
+#include "analysis/coverage/coverage.h"
+#include "analysis/flow/flow.h"
+#include "analysis/packing/packing.h"
+#include "analysis/profiles/profiles.h"
+#include "apps/commands.h"
+#include "io/h5md_reader.h"
+#include "io/json.h"
+#include "io/liggghts_dump.h"
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+namespace powderflow::apps {
+
+namespace {
+
+using analysis::BlockAverager;
+using analysis::BlockEstimate;
+
+constexpr const char* kSpeciesLetter[io::kNumSpecies] = {"p", "l", "b"};  // bulk, lubricant, bed
+
+std::string pair_key(int a, int b) {
+  return std::string(kSpeciesLetter[std::min(a, b)]) + kSpeciesLetter[std::max(a, b)];
+}
+const std::vector<std::pair<int, int>> kPairs = {{io::kBulk, io::kBulk},     {io::kBulk, io::kLubricant},
+                                                 {io::kLubricant, io::kLubricant}, {io::kBulk, io::kBed},
+                                                 {io::kLubricant, io::kBed}, {io::kBed, io::kBed}};
+
+std::string eps_text(double eps) {
+  std::ostringstream s;
+  s << eps;
+  return s.str();
+}
+
+bool is_hdf5(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open file");
+  char signature[8] = {};
+  in.read(signature, 8);
+  return in.gcount() == 8 && std::memcmp(signature, "\x89HDF\r\n\x1a\n", 8) == 0;
+}
+
+// Frames of one H5MD trajectory or of LIGGGHTS dump files, in time order.
+class Trajectory {
+ public:
+  Trajectory(const std::vector<std::string>& paths, const io::LiggghtsDumpOptions& dump_options)
+      : dump_options_(dump_options) {
+    if (paths.empty()) throw std::runtime_error("no trajectory given");
+    std::size_t n_hdf5 = 0;
+    for (const auto& p : paths) n_hdf5 += is_hdf5(p);
+    if (n_hdf5 > 0) {
+      if (paths.size() != 1) throw std::runtime_error("give one H5MD trajectory, or LIGGGHTS dump files only");
+      h5md_ = std::make_unique<io::H5mdReader>(paths[0]);
+      format_ = "h5md";
+      return;
+    }
+    format_ = "liggghts-dump";
+    std::vector<std::pair<std::int64_t, std::string>> ordered;
+    for (const auto& p : paths) ordered.emplace_back(io::first_liggghts_timestep(p), p);
+    std::stable_sort(ordered.begin(), ordered.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (auto& [step, p] : ordered) dumps_.push_back(p);
+  }
+
+  const std::string& format() const { return format_; }
+  std::optional<double> recorded_steady_time() const {
+    return h5md_ ? h5md_->steady_state_time() : std::nullopt;
+  }
+
+  // f(index, frame) for every frame (wanted == nullptr) or the wanted ones.
+  // Warnings (dropped frames) go to `warn` once per call.
+  void for_each(const std::function<void(std::size_t, const io::Frame&)>& f, const std::vector<char>* wanted,
+                const std::function<void(const std::string&)>& warn) const {
+    if (h5md_) {
+      for (std::size_t k = 0; k < h5md_->num_frames(); ++k) {
+        if (wanted && (k >= wanted->size() || !(*wanted)[k])) continue;
+        f(k, h5md_->read_frame(k));
+      }
+      return;
+    }
+    std::size_t index = 0;
+    std::int64_t last_step = -1;
+    io::Frame frame;
+    for (const auto& path : dumps_) {
+      io::LiggghtsDumpReader reader(path, dump_options_);
+      while (reader.next(frame)) {
+        if (index > 0 && frame.step <= last_step) {
+          warn(path + ": timestep " + std::to_string(frame.step) + " does not follow " + std::to_string(last_step) +
+               "; frame skipped");
+          continue;
+        }
+        last_step = frame.step;
+        if (!wanted || (index < wanted->size() && (*wanted)[index])) f(index, frame);
+        ++index;
+      }
+      if (!reader.truncation_warning().empty()) warn(reader.truncation_warning());
+    }
+  }
+
+ private:
+  io::LiggghtsDumpOptions dump_options_;
+  std::unique_ptr<io::H5mdReader> h5md_;
+  std::vector<std::string> dumps_;
+  std::string format_;
+};
+
+struct KineticEnergy {
+  double translational = 0, rotational = 0;
+};
+
+// Mobile particles only; rotation of solid spheres, I = 2/5 m r^2.
+KineticEnergy kinetic_energy(const io::Frame& frame) {
+  const auto& p = frame.particles;
+  KineticEnergy ke;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.species[k] == io::kBed) continue;
+    ke.translational += 0.5 * p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
+    ke.rotational += 0.2 * p.mass[k] * p.radius[k] * p.radius[k] *
+                     (p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]);
+  }
+  return ke;
+}
+
+// Averagers keyed by name, plus keyed distributions whose keys appear over
+// time (earlier instants count as zero).
+class Accumulator {
+ public:
+  void add(const std::string& key, double value) { scalars_[key].add(value); }
+  BlockEstimate estimate(const std::string& key) const {
+    const auto it = scalars_.find(key);
+    return it == scalars_.end() ? BlockEstimate{} : it->second.estimate();
+  }
+
+  using DistKey = std::tuple<int, int, int>;
+  void add_distribution(const std::map<DistKey, double>& values) {
+    for (auto& [key, avg] : distribution_) {
+      if (!values.count(key)) avg.add(0.0);
+    }
+    for (const auto& [key, v] : values) {
+      auto [it, inserted] = distribution_.try_emplace(key);
+      if (inserted) {
+        for (std::int64_t k = 0; k < distribution_instants_; ++k) it->second.add(0.0);
+      }
+      it->second.add(v);
+    }
+    ++distribution_instants_;
+  }
+  const std::map<DistKey, BlockAverager>& distribution() const { return distribution_; }
+
+ private:
+  std::map<std::string, BlockAverager> scalars_;
+  std::map<DistKey, BlockAverager> distribution_;
+  std::int64_t distribution_instants_ = 0;
+};
+
+io::Json estimate_json(const BlockEstimate& e, double sample_interval) {
+  io::Json j;
+  j["mean"] = e.mean;
+  j["std_error"] = e.n > 1 ? e.std_error : std::nan("");
+  j["tau_int"] = e.tau_int * sample_interval;
+  j["tau_int_samples"] = e.tau_int;
+  j["n"] = e.n;
+  j["plateau"] = e.plateau;
+  return j;
+}
+
+std::ofstream open_csv(const fs::path& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(path.string() + ": cannot write");
+  out << std::setprecision(10);
+  return out;
+}
+
+struct Settings {
+  std::vector<std::string> inputs;
+  std::string out_dir;
+  io::LiggghtsDumpOptions dump;
+  std::optional<double> from;
+  bool all = false;
+  std::size_t instants = 0;
+  analysis::SteadyStateParams steady;
+  double bin_width = 0.1;
+  std::optional<double> z_min, z_max;
+  bool write_pairs = false;
+  analysis::ContactParams contacts;
+  analysis::CoverageParams coverage;
+  analysis::FlowParams flow;
+  std::optional<std::string> reference;
+};
+
+std::vector<double> parse_list(const std::string& text, const std::string& option) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      std::size_t used = 0;
+      out.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw std::runtime_error("--" + option + ": '" + item + "' is not a number (expected e.g. 0,1e-4,1e-3,1e-2)");
+    }
+  }
+  return out;
+}
+
+std::pair<double, double> reference_flow_rate(const std::string& path_text) {
+  fs::path path(path_text);
+  if (fs::is_directory(path)) path /= "summary.json";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("--reference: cannot read " + path.string());
+  std::stringstream text;
+  text << in.rdbuf();
+  const io::Json doc = io::Json::parse(text.str(), path.string());
+  const io::Json* q = doc.find("flow");
+  q = q ? q->find("flow_rate_bulk") : nullptr;
+  if (!q || !q->find("mean") || !q->find("mean")->is_number()) {
+    throw std::runtime_error(path.string() + ": no flow.flow_rate_bulk.mean (not a powderflow analyze summary?)");
+  }
+  const io::Json* se = q->find("std_error");
+  return {q->find("mean")->as_number(), se && se->is_number() ? se->as_number() : std::nan("")};
+}
+
+int run(const Settings& s) {
+  const Trajectory traj(s.inputs, s.dump);
+  fs::create_directories(s.out_dir);
+  const fs::path out(s.out_dir);
+  const auto warn = [](const std::string& w) { std::cerr << "powderflow analyze: warning: " << w << "\n"; };
+
+  // Pass 1: kinetic energy of every frame, and the height range.
+  std::vector<double> times;
+  std::vector<std::int64_t> steps;
+  std::vector<KineticEnergy> ke;
+  double z_lo = INFINITY, z_hi = -INFINITY;
+  traj.for_each(
+      [&](std::size_t, const io::Frame& f) {
+        times.push_back(f.time);
+        steps.push_back(f.step);
+        ke.push_back(kinetic_energy(f));
+        for (std::size_t k = 0; k < f.particles.size(); ++k) {
+          z_lo = std::min(z_lo, f.particles.z[k] - f.particles.radius[k]);
+          z_hi = std::max(z_hi, f.particles.z[k] + f.particles.radius[k]);
+        }
+      },
+      nullptr, warn);
+  if (times.empty()) throw std::runtime_error("the trajectory holds no complete frame");
+
+  // The averaging window.
+  io::Json window;
+  std::size_t first = 0;
+  if (s.all) {
+    window["source"] = "--all";
+  } else if (s.from) {
+    window["source"] = "--from";
+    first = static_cast<std::size_t>(std::lower_bound(times.begin(), times.end(), *s.from) - times.begin());
+  } else if (const auto t_s = traj.recorded_steady_time()) {
+    window["source"] = "recorded steady-state time";
+    first = static_cast<std::size_t>(std::lower_bound(times.begin(), times.end(), *t_s) - times.begin());
+  } else {
+    std::vector<double> translational;
+    for (const auto& e : ke) translational.push_back(e.translational);
+    const auto steady = analysis::detect_steady_state(times, translational, s.steady);
+    if (!steady.found) {
+      std::ostringstream msg;
+      msg << "no steady state: the translational kinetic energy never stays within " << 100 * s.steady.tolerance
+          << " % of its mean over " << s.steady.window << " tau (frames at t = " << times.front() << " .. "
+          << times.back() << " tau). Pass --from T or --all, or change --steady-window/--steady-tolerance";
+      throw std::runtime_error(msg.str());
+    }
+    window["source"] = "detected (kinetic energy)";
+    first = steady.first;
+  }
+  if (first >= times.size()) throw std::runtime_error("the averaging window holds no frame (--from beyond the end?)");
+  const auto instants = analysis::select_instants(first, times.size() - first, s.instants);
+  std::vector<char> wanted(times.size(), 0);
+  for (const auto k : instants) wanted[k] = 1;
+  const double interval =
+      instants.size() > 1 ? (times[instants.back()] - times[instants.front()]) / static_cast<double>(instants.size() - 1)
+                          : 0.0;
+  window["from_time"] = times[first];
+  window["to_time"] = times.back();
+  window["frames_in_window"] = times.size() - first;
+  window["steady_window_tau"] = s.steady.window;
+  window["steady_tolerance"] = s.steady.tolerance;
+
+  {
+    auto csv = open_csv(out / "kinetic_energy.csv");
+    csv << "frame,step,time,ke_translational,ke_rotational,in_window,analyzed\n";
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      csv << k << "," << steps[k] << "," << times[k] << "," << ke[k].translational << "," << ke[k].rotational << ","
+          << (k >= first) << "," << static_cast<int>(wanted[k]) << "\n";
+    }
+  }
+
+  const double grid_lo = s.z_min.value_or(std::floor(z_lo / s.bin_width) * s.bin_width);
+  const double grid_hi = s.z_max.value_or(std::ceil(z_hi / s.bin_width) * s.bin_width);
+  const auto grid = analysis::make_slab_grid(grid_lo, grid_hi, s.bin_width);
+  const auto n_bins = static_cast<std::size_t>(grid.n_bins);
+  const std::vector<std::string> profile_columns = {"phi_bulk",     "phi_lubricant", "phi_bed",     "phi_mobile",
+                                                    "vx_bulk",      "T_bulk",        "vx_lubricant", "T_lubricant"};
+  std::vector<std::vector<BlockAverager>> profile(profile_columns.size(), std::vector<BlockAverager>(n_bins));
+
+  // Pass 2: the instants.
+  Accumulator acc;
+  std::vector<BlockAverager> histogram(static_cast<std::size_t>(s.coverage.histogram_bins));
+  auto contacts_csv = open_csv(out / "contacts.csv");
+  contacts_csv << "time,step";
+  for (const auto& [a, b] : kPairs) contacts_csv << ",n_" << pair_key(a, b);
+  for (const double eps : s.contacts.gap_tolerances) {
+    for (const auto& [a, b] : kPairs) contacts_csv << ",n_" << pair_key(a, b) << "_gap_lt_" << eps_text(eps);
+  }
+  contacts_csv << "\n";
+  auto coverage_csv = open_csv(out / "coverage_series.csv");
+  coverage_csv << "time,mean,std,fraction_above_0.5,fraction_above_0.9,free_lubricant,fallbacks\n";
+  auto particles_csv = open_csv(out / "coverage_particles.csv");
+  particles_csv << "time,id,coverage,n_caps\n";
+  auto flow_csv = open_csv(out / "flow_series.csv");
+  flow_csv << "time,flow_rate_bulk,thickness,free_surface,layer_bottom,base,phi_reference,surface_velocity\n";
+  if (s.write_pairs) fs::create_directories(out / "contacts");
+  std::int64_t fallbacks = 0;
+  double length_x = 0, length_y = 0;
+
+  traj.for_each(
+      [&](std::size_t k, const io::Frame& f) {
+        const auto& p = f.particles;
+        length_x = f.box.length(0);
+        length_y = f.box.length(1);
+        const auto contacts = analysis::compute_contacts(f, s.contacts);
+        const auto coverage = analysis::compute_coverage(f, contacts, s.coverage);
+        const auto packing = analysis::compute_packing(f, grid);
+        const auto velocity = analysis::compute_velocity_profile(f, grid);
+        const auto flow = analysis::compute_flow(packing, velocity, analysis::bed_top(f), f.box.length(1), s.flow);
+
+        acc.add("ke_translational", ke[k].translational);
+        acc.add("ke_rotational", ke[k].rotational);
+        contacts_csv << f.time << "," << f.step;
+        for (const auto& [a, b] : kPairs) {
+          acc.add("n_" + pair_key(a, b), static_cast<double>(contacts.n(a, b)));
+          contacts_csv << "," << contacts.n(a, b);
+        }
+        for (std::size_t e = 0; e < s.contacts.gap_tolerances.size(); ++e) {
+          for (const auto& [a, b] : kPairs) {
+            const auto n = contacts.count_within[e][static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
+            acc.add("n_" + pair_key(a, b) + "_gap_lt_" + eps_text(s.contacts.gap_tolerances[e]), static_cast<double>(n));
+            contacts_csv << "," << n;
+          }
+        }
+        contacts_csv << "\n";
+
+        // Coordination: mean per species and partner, and the distribution.
+        std::array<std::int64_t, io::kNumSpecies> count{};
+        std::map<Accumulator::DistKey, double> dist;
+        std::array<std::array<double, io::kNumSpecies + 1>, io::kNumSpecies> sum{};
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          const int sp = p.species[i];
+          ++count[static_cast<std::size_t>(sp)];
+          int all = 0;
+          for (int q = 0; q < io::kNumSpecies; ++q) {
+            const int z = contacts.coordination[i][static_cast<std::size_t>(q)];
+            all += z;
+            sum[static_cast<std::size_t>(sp)][static_cast<std::size_t>(q)] += z;
+            dist[{sp, q, z}] += 1;
+          }
+          sum[static_cast<std::size_t>(sp)][io::kNumSpecies] += all;
+          dist[{sp, io::kNumSpecies, all}] += 1;
+        }
+        for (auto& [key, v] : dist) v /= static_cast<double>(count[static_cast<std::size_t>(std::get<0>(key))]);
+        acc.add_distribution(dist);
+        for (int sp = 0; sp < io::kNumSpecies; ++sp) {
+          if (count[static_cast<std::size_t>(sp)] == 0) continue;
+          for (int q = 0; q <= io::kNumSpecies; ++q) {
+            const std::string partner = q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
+            acc.add("z_" + io::kSpeciesNames[static_cast<std::size_t>(sp)] + "_" + partner,
+                    sum[static_cast<std::size_t>(sp)][static_cast<std::size_t>(q)] /
+                        static_cast<double>(count[static_cast<std::size_t>(sp)]));
+          }
+        }
+
+        acc.add("coverage_mean", coverage.mean);
+        acc.add("coverage_std", coverage.std);
+        acc.add("coverage_above_0.5", coverage.fraction_above_half);
+        acc.add("coverage_above_0.9", coverage.fraction_above_90);
+        acc.add("free_lubricant", static_cast<double>(coverage.free_lubricant));
+        fallbacks += coverage.fallbacks;
+        for (std::size_t b = 0; b < histogram.size(); ++b) histogram[b].add(coverage.histogram[b]);
+        coverage_csv << f.time << "," << coverage.mean << "," << coverage.std << "," << coverage.fraction_above_half
+                     << "," << coverage.fraction_above_90 << "," << coverage.free_lubricant << ","
+                     << coverage.fallbacks << "\n";
+        for (std::size_t m = 0; m < coverage.particle.size(); ++m) {
+          particles_csv << f.time << "," << p.id[static_cast<std::size_t>(coverage.particle[m])] << ","
+                        << coverage.coverage[m] << "," << coverage.n_caps[m] << "\n";
+        }
+
+        acc.add("flow_rate_bulk", flow.flow_rate);
+        acc.add("thickness", flow.thickness);
+        acc.add("free_surface", flow.free_surface);
+        acc.add("layer_bottom", flow.layer_bottom);
+        acc.add("base", flow.base);
+        acc.add("phi_reference", flow.phi_reference);
+        acc.add("surface_velocity", flow.surface_velocity);
+        flow_csv << f.time << "," << flow.flow_rate << "," << flow.thickness << "," << flow.free_surface << ","
+                 << flow.layer_bottom << "," << flow.base << "," << flow.phi_reference << ","
+                 << flow.surface_velocity << "\n";
+
+        const std::vector<const std::vector<double>*> columns = {
+            &packing.phi[io::kBulk],   &packing.phi[io::kLubricant],         &packing.phi[io::kBed],
+            &packing.phi_mobile,       &velocity.vx[io::kBulk],              &velocity.temperature[io::kBulk],
+            &velocity.vx[io::kLubricant], &velocity.temperature[io::kLubricant]};
+        for (std::size_t c = 0; c < columns.size(); ++c) {
+          for (std::size_t b = 0; b < n_bins; ++b) {
+            const double v = (*columns[c])[b];
+            if (!std::isnan(v)) profile[c][b].add(v);  // empty bins: no velocity at this instant
+          }
+        }
+
+        if (s.write_pairs) {
+          auto pairs_csv = open_csv(out / "contacts" / ("contacts_" + std::to_string(f.step) + ".csv"));
+          pairs_csv << "id_i,id_j,species_i,species_j,gap,overlap\n";
+          const auto& pl = contacts.pairs;
+          for (std::size_t m = 0; m < pl.size(); ++m) {
+            const auto i = static_cast<std::size_t>(pl.i[m]), j = static_cast<std::size_t>(pl.j[m]);
+            pairs_csv << p.id[i] << "," << p.id[j] << "," << io::kSpeciesNames[static_cast<std::size_t>(p.species[i])]
+                      << "," << io::kSpeciesNames[static_cast<std::size_t>(p.species[j])] << "," << pl.gap[m] << ","
+                      << (pl.gap[m] < 0) << "\n";
+          }
+        }
+      },
+      &wanted, [](const std::string&) {});  // pass 1 reported the warnings
+
+  // Time-averaged outputs.
+  {
+    auto csv = open_csv(out / "profiles.csv");
+    csv << "z_lo,z_hi,z";
+    for (const auto& c : profile_columns) csv << "," << c << "," << c << "_err," << c << "_n";
+    csv << "\n";
+    for (std::size_t b = 0; b < n_bins; ++b) {
+      csv << grid.lower(static_cast<int>(b)) << "," << grid.lower(static_cast<int>(b) + 1) << ","
+          << grid.centre(static_cast<int>(b));
+      for (std::size_t c = 0; c < profile_columns.size(); ++c) {
+        const auto e = profile[c][b].estimate();
+        if (e.n == 0) {
+          csv << ",,,0";
+        } else {
+          csv << "," << e.mean << ",";
+          if (e.n > 1) csv << e.std_error;
+          csv << "," << e.n;
+        }
+      }
+      csv << "\n";
+    }
+  }
+  {
+    auto csv = open_csv(out / "coverage_histogram.csv");
+    csv << "coverage_lo,coverage_hi,fraction,fraction_err\n";
+    for (std::size_t b = 0; b < histogram.size(); ++b) {
+      const auto e = histogram[b].estimate();
+      csv << static_cast<double>(b) / histogram.size() << "," << static_cast<double>(b + 1) / histogram.size() << ","
+          << e.mean << "," << e.std_error << "\n";
+    }
+  }
+  {
+    auto csv = open_csv(out / "coordination.csv");
+    csv << "species,partner,k,fraction,fraction_err\n";
+    for (const auto& [key, avg] : acc.distribution()) {
+      const auto [sp, q, z] = key;
+      const auto e = avg.estimate();
+      csv << io::kSpeciesNames[static_cast<std::size_t>(sp)] << ","
+          << (q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : std::string("all")) << "," << z
+          << "," << e.mean << "," << e.std_error << "\n";
+    }
+  }
+
+  io::Json summary;
+  summary["tool"] = "powderflow analyze";
+  summary["format"] = traj.format();
+  for (const auto& in : s.inputs) summary["inputs"].push_back(in);
+  summary["frames_total"] = times.size();
+  summary["window"] = window;
+  summary["instants"] = instants.size();
+  summary["instant_interval_tau"] = interval;
+  summary["first_instant_time"] = times[instants.front()];
+  summary["last_instant_time"] = times[instants.back()];
+  io::Json& settings = summary["settings"];
+  settings["bin_width"] = s.bin_width;
+  settings["z_range"].push_back(grid.z_lo);
+  settings["z_range"].push_back(grid.z_hi());
+  for (const double eps : s.contacts.gap_tolerances) settings["gap_tolerances"].push_back(eps);
+  settings["coverage_method"] = s.coverage.method == analysis::CoverageMethod::kExact ? "exact" : "sampled";
+  settings["coverage_contact_tolerance"] = s.coverage.contact_tolerance;
+  settings["flow_velocity_fraction"] = s.flow.velocity_fraction;
+  settings["surface_fraction"] = s.flow.surface_fraction;
+  settings["box_length_x"] = length_x;
+  settings["box_length_y"] = length_y;
+  const auto est = [&](const std::string& key) { return estimate_json(acc.estimate(key), interval); };
+
+  io::Json& contacts = summary["contacts"];
+  for (const auto& [a, b] : kPairs) contacts["n_" + pair_key(a, b)] = est("n_" + pair_key(a, b));
+  for (const double eps : s.contacts.gap_tolerances) {
+    io::Json& within = contacts["gap_below_eps_min_radius"][eps_text(eps)];
+    for (const auto& [a, b] : kPairs) {
+      within["n_" + pair_key(a, b)] = est("n_" + pair_key(a, b) + "_gap_lt_" + eps_text(eps));
+    }
+  }
+  for (int sp = 0; sp < io::kNumSpecies; ++sp) {
+    for (int q = 0; q <= io::kNumSpecies; ++q) {
+      const std::string partner = q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
+      const std::string key = "z_" + io::kSpeciesNames[static_cast<std::size_t>(sp)] + "_" + partner;
+      if (acc.estimate(key).n > 0) {
+        summary["coordination_mean"][io::kSpeciesNames[static_cast<std::size_t>(sp)]][partner] = est(key);
+      }
+    }
+  }
+  io::Json& cov = summary["coverage"];
+  cov["mean"] = est("coverage_mean");
+  cov["std"] = est("coverage_std");
+  cov["fraction_above_0.5"] = est("coverage_above_0.5");
+  cov["fraction_above_0.9"] = est("coverage_above_0.9");
+  cov["free_lubricant"] = est("free_lubricant");
+  cov["fallbacks_total"] = fallbacks;
+  io::Json& fl = summary["flow"];
+  for (const char* key : {"flow_rate_bulk", "thickness", "free_surface", "layer_bottom", "base", "phi_reference",
+                          "surface_velocity"}) {
+    fl[key] = est(key);
+  }
+  summary["kinetic_energy"]["translational"] = est("ke_translational");
+  summary["kinetic_energy"]["rotational"] = est("ke_rotational");
+  const auto q = acc.estimate("flow_rate_bulk");
+  if (s.reference) {
+    const auto [q0, q0_err] = reference_flow_rate(*s.reference);
+    const double ratio = q.mean / q0;
+    io::Json& r = summary["flow_rate_ratio"];
+    r["reference"] = *s.reference;
+    r["reference_flow_rate"] = q0;
+    r["reference_std_error"] = q0_err;
+    r["mean"] = ratio;
+    r["std_error"] = std::abs(ratio) * std::hypot(q.std_error / q.mean, q0_err / q0);
+  }
+  std::ofstream(out / "summary.json") << summary.dump();
+
+  std::cout << "analyzed " << instants.size() << " of " << times.size() << " frames (t = " << times[instants.front()]
+            << " .. " << times[instants.back()] << " tau, window: " << window.find("source")->as_string() << ")\n"
+            << "  Q_p = " << q.mean << " +- " << q.std_error << " d_p^3/tau\n"
+            << "  n_pp = " << acc.estimate("n_pp").mean << ", n_pl = " << acc.estimate("n_pl").mean
+            << ", n_ll = " << acc.estimate("n_ll").mean << "\n"
+            << "  coverage = " << acc.estimate("coverage_mean").mean << " +- " << acc.estimate("coverage_mean").std_error
+            << "\n  results in " << out.string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int cmd_analyze(const Args& args) {
+  Settings s;
+  std::string species_map, gap_list = "0,1e-4,1e-3,1e-2", coverage_method = "exact";
+  double from = 0, heaviness = 2.4, z_min = 0, z_max = 0;
+  po::options_description opts("powderflow analyze TRAJECTORY... --out DIR");
+  opts.add_options()("help,h", "this help")
+      ("trajectory", po::value(&s.inputs)->multitoken(), "H5MD trajectory, or LIGGGHTS dump custom files (.gz ok)")
+      ("out,o", po::value(&s.out_dir)->required(), "output folder (CSV files and summary.json)")
+      ("from", po::value(&from), "average from time T (tau) instead of the steady-state start")
+      ("all", po::bool_switch(&s.all), "average over every frame")
+      ("instants", po::value(&s.instants)->default_value(0), "N instants spread uniformly over the window (0: every frame)")
+      ("steady-window", po::value(&s.steady.window)->default_value(5.0), "steady-state window, tau")
+      ("steady-tolerance", po::value(&s.steady.tolerance)->default_value(0.01), "relative kinetic-energy band")
+      ("bin-width", po::value(&s.bin_width)->default_value(0.1), "profile bin width, d_p")
+      ("zmin", po::value(&z_min), "lower edge of the profile bins, d_p (default: lowest particle bottom)")
+      ("zmax", po::value(&z_max), "upper edge of the profile bins, d_p (default: highest particle top)")
+      ("gap-tolerances", po::value(&gap_list), "eps list for contact counts n(eps), gap < eps min(r) (default 0,1e-4,1e-3,1e-2)")
+      ("contacts", po::bool_switch(&s.write_pairs), "write the pair list of every instant (contacts/contacts_STEP.csv)")
+      ("coverage-method", po::value(&coverage_method), "exact (Gauss-Bonnet, default) or sampled")
+      ("coverage-samples", po::value(&s.coverage.samples)->default_value(16384), "points of the sampled coverage")
+      ("coverage-tolerance", po::value(&s.coverage.contact_tolerance)->default_value(0.0),
+       "lubricant coats if gap < this * r_lubricant (<= largest gap tolerance)")
+      ("flow-threshold", po::value(&s.flow.velocity_fraction)->default_value(0.05),
+       "layer bottom where v_x reaches this fraction of the surface velocity")
+      ("reference", po::value<std::string>(), "reference run (folder or summary.json) for Q_p / Q_p0")
+      ("species-map", po::value(&species_map), "LIGGGHTS types, e.g. 1=bed,2=bulk,3=lubricant (default: by radius)")
+      ("bulk-min-radius", po::value(&s.dump.bulk_min_radius)->default_value(0.25),
+       "LIGGGHTS dumps without --species-map: radius >= this is bulk/bed, d_p")
+      ("dt", po::value(&s.dump.time_step)->default_value(1e-5), "LIGGGHTS time step, tau (frame time = step * dt)")
+      ("heaviness", po::value(&heaviness)->default_value(2.4),
+       "LIGGGHTS dumps without mass column: bulk/lubricant density ratio");
+  po::positional_options_description pos;
+  pos.add("trajectory", -1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
+  if (vm.count("help")) {
+    std::cout << opts << "\nDefinitions of every quantity: docs/analysis.md\n";
+    return 0;
+  }
+  po::notify(vm);
+  if (s.inputs.empty()) throw std::runtime_error("no trajectory given (see --help)");
+  if (vm.count("from")) s.from = from;
+  if (s.all && s.from) throw std::runtime_error("--all and --from exclude each other");
+  if (vm.count("zmin")) s.z_min = z_min;
+  if (vm.count("zmax")) s.z_max = z_max;
+  if (vm.count("reference")) s.reference = vm["reference"].as<std::string>();
+  s.contacts.gap_tolerances = parse_list(gap_list, "gap-tolerances");
+  if (coverage_method == "sampled") {
+    s.coverage.method = analysis::CoverageMethod::kSampled;
+  } else if (coverage_method != "exact") {
+    throw std::runtime_error("--coverage-method: '" + coverage_method + "' (expected exact or sampled)");
+  }
+  if (!species_map.empty()) s.dump.species_of_type = io::parse_species_map(species_map);
+  if (!(heaviness > 0)) throw std::runtime_error("--heaviness must be > 0");
+  s.dump.lubricant_density = s.dump.bulk_density / heaviness;
+  if (!(s.dump.time_step > 0)) throw std::runtime_error("--dt must be > 0");
+  return run(s);
+}
+
+}  // namespace powderflow::apps

@@ -1,0 +1,209 @@
+#include "sim/chute_run.h"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "io/h5md_reader.h"
+#include "io/h5md_writer.h"
+#include "sim/engine.h"
+#include "sim/scene_builder.h"
+
+namespace powderflow::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr std::int64_t kProgressEvery = 100;  // steps between progress callbacks
+
+std::int64_t steps_for(double duration, double dt) {
+  return std::max<std::int64_t>(0, std::llround(duration / dt));
+}
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::size_t mobile_count(const Engine& e) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < e.particles().size(); ++i) n += e.particles().fixed(i) ? 0 : 1;
+  return n;
+}
+
+void report_startup(const Engine& e, const io::Scene& scene, const RunOptions& options) {
+  if (!options.info) return;
+  const TimestepReport& r = e.timestep_report();
+  options.info(format_timestep_report(r));
+  std::ostringstream line;
+  line << "time step " << scene.time_step << " tau; stable <= " << r.stable_dt
+       << " tau (shortest Hertz contact / " << kStepsPerContact
+       << "), restitution within 1 % <= " << r.restitution_dt << " tau";
+  if (scene.time_step > r.stable_dt) line << " -- WARNING: the time step is above the stable one";
+  options.info(line.str());
+  std::ostringstream lists;
+  lists << "neighbour list: Verlet skin " << kSkinFraction << " x smallest mobile diameter, "
+        << e.neighbors().num_pairs() << " candidate pairs";
+  options.info(lists.str());
+}
+
+void fill_summary_counts(const Engine& e, RunSummary& s) {
+  s.count = {};
+  for (auto sp : e.particles().species) ++s.count[static_cast<std::size_t>(sp)];
+}
+
+RunProgress progress_of(const Engine& e, bool settling, std::int64_t total, std::size_t mobile) {
+  RunProgress p;
+  p.settling = settling;
+  p.step = e.step_count();
+  p.total_steps = total;
+  p.time = e.time();
+  p.kinetic_energy = e.kinetic_energy();
+  p.particles = mobile;
+  return p;
+}
+
+void maybe_checkpoint(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, bool last) {
+  const auto frames = static_cast<std::int64_t>(writer.num_frames());
+  if (last || (scene.flush_every > 0 && frames % scene.flush_every == 0)) {
+    writer.write_checkpoint(engine.checkpoint());
+  }
+}
+
+// Output at every output_interval; frames already in the file (a restart
+// after a crash between a flush and its checkpoint) are not written again.
+void write_output(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, bool last,
+                  RunSummary& summary) {
+  if (engine.step_count() <= writer.last_step()) return;
+  writer.append(engine.frame());
+  writer.append_kinetic_energy(engine.step_count(), engine.time(), engine.kinetic_energy());
+  ++summary.frames_written;
+  maybe_checkpoint(engine, writer, scene, last);
+}
+
+void flow(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, const RunOptions& options,
+          RunSummary& summary, double& stepping_seconds) {
+  const std::int64_t total = steps_for(scene.duration, scene.time_step);
+  const std::int64_t out_every =
+      std::max<std::int64_t>(1, std::llround(scene.output_interval / scene.time_step));
+  const std::size_t mobile = mobile_count(engine);
+  const auto t0 = Clock::now();
+  while (engine.step_count() < total) {
+    engine.step();
+    ++summary.flow_steps;
+    if (engine.steady_state_just_detected()) writer.set_steady_state_time(*engine.steady_state_time());
+    const std::int64_t s = engine.step_count();
+    if (s % out_every == 0 || s == total) write_output(engine, writer, scene, s == total, summary);
+    if (options.progress && s % kProgressEvery == 0) {
+      options.progress(progress_of(engine, false, total, mobile));
+    }
+  }
+  stepping_seconds += seconds_since(t0);
+}
+
+template <class Body>
+void closing_on_error(io::H5mdWriter& writer, Body&& body) {
+  try {
+    body();
+  } catch (...) {
+    // Leave a valid file behind: everything appended so far is flushed.
+    try {
+      writer.close();
+    } catch (...) {
+    }
+    throw;
+  }
+}
+
+void finish(const Engine& engine, io::H5mdWriter& writer, RunSummary& summary, Clock::time_point t_start,
+            double stepping_seconds) {
+  summary.frames_in_file = writer.num_frames();
+  writer.close();
+  fill_summary_counts(engine, summary);
+  summary.wall_seconds = seconds_since(t_start);
+  const double steps = static_cast<double>(summary.settle_steps + summary.flow_steps);
+  summary.particle_steps_per_second =
+      stepping_seconds > 0.0 ? steps * static_cast<double>(mobile_count(engine)) / stepping_seconds : 0.0;
+  summary.steady_state_time = engine.steady_state_time();
+  summary.final_time = engine.time();
+  summary.neighbor_rebuilds = engine.num_rebuilds();
+}
+
+}  // namespace
+
+RunSummary run_chute(const io::Scene& scene, const RunOptions& options) {
+  const auto t_start = Clock::now();
+  RunSummary summary;
+  FillReport fill;
+  const io::Frame initial = build_chute(scene, &fill);
+  if (options.info) {
+    // Settled height if the mobile volume packs at phi = 0.58 above the bed centres.
+    double volume = 0.0;
+    for (std::size_t i = 0; i < initial.particles.size(); ++i) {
+      if (initial.particles.species[i] == io::kBed) continue;
+      volume += 4.0 / 3.0 * std::numbers::pi * std::pow(initial.particles.radius[i], 3);
+    }
+    std::ostringstream line;
+    line << "filling: " << fill.bed << " bed, " << fill.bulk << " bulk, " << fill.lubricant << " lubricant ("
+         << fill.lubricant_attached << " attached to bulk) particles up to z = " << fill.top
+         << " d_p; at packing fraction 0.58 they fill to ~"
+         << volume / (0.58 * scene.length_x * scene.length_y) << " d_p (fill.height = " << scene.fill_height
+         << "); settling " << scene.settle_time << " tau inside side walls";
+    options.info(line.str());
+  }
+  Engine engine(scene, initial);
+  report_startup(engine, scene, options);
+
+  io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
+  wopt.overwrite = options.overwrite;
+  io::H5mdWriter writer(options.output, scene, initial, wopt);
+  double stepping_seconds = 0.0;
+  closing_on_error(writer, [&] {
+    const std::int64_t settle = steps_for(scene.settle_time, scene.time_step);
+    const std::size_t mobile = mobile_count(engine);
+    const auto t0 = Clock::now();
+    engine.set_side_walls(true);
+    for (std::int64_t k = 0; k < settle; ++k) {
+      engine.step();
+      ++summary.settle_steps;
+      if (options.progress && engine.step_count() % kProgressEvery == 0) {
+        options.progress(progress_of(engine, true, settle, mobile));
+      }
+    }
+    stepping_seconds += seconds_since(t0);
+    engine.start_flow();
+    write_output(engine, writer, scene, steps_for(scene.duration, scene.time_step) == 0, summary);
+    flow(engine, writer, scene, options, summary, stepping_seconds);
+  });
+  finish(engine, writer, summary, t_start, stepping_seconds);
+  return summary;
+}
+
+RunSummary continue_chute(const std::string& path, const RunOptions& options) {
+  const auto t_start = Clock::now();
+  RunSummary summary;
+  io::Scene scene;
+  io::Checkpoint checkpoint;
+  {
+    const io::H5mdReader reader(path);
+    // The resolved text holds every key, overrides of the original run included.
+    const io::SceneRecord& record = reader.scene();
+    scene = io::parse_scene(record.resolved, record.source, options.restart_overrides);
+    checkpoint = reader.read_checkpoint();
+  }
+  Engine engine = Engine::from_checkpoint(scene, checkpoint);
+  if (options.info) {
+    std::ostringstream line;
+    line << "restart from the checkpoint at step " << engine.step_count() << " (t = " << engine.time()
+         << " tau) of " << path;
+    options.info(line.str());
+  }
+  report_startup(engine, scene, options);
+  io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
+  io::H5mdWriter writer = io::H5mdWriter::open_append(path, wopt);
+  double stepping_seconds = 0.0;
+  closing_on_error(writer, [&] { flow(engine, writer, scene, options, summary, stepping_seconds); });
+  finish(engine, writer, summary, t_start, stepping_seconds);
+  return summary;
+}
+
+}  // namespace powderflow::sim

@@ -1,0 +1,58 @@
+// The chute protocol of the paper (sec. 2) as one call: fill, settle inside
+// the side walls, remove them, flow for scene.duration while writing the H5MD
+// trajectory (frames, kinetic energy, checkpoints at every flush, the
+// steady-state time). The caller (apps/cmd_run.cpp) only formats progress.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/frame.h"
+#include "io/scene.h"
+
+namespace powderflow::sim {
+
+struct RunProgress {
+  bool settling = false;  // filling phase (before t = 0)
+  std::int64_t step = 0;  // of the current phase
+  std::int64_t total_steps = 0;
+  double time = 0.0;  // tau, of the current phase
+  double kinetic_energy = 0.0;
+  std::size_t particles = 0;  // mobile
+};
+
+struct RunOptions {
+  std::string output;
+  bool overwrite = false;
+  std::vector<std::string> restart_overrides;  // only with continue_chute
+  // Called every few hundred steps; must be cheap.
+  std::function<void(const RunProgress&)> progress;
+  // Start-up report lines (time steps, equilibrium overlaps, filling).
+  std::function<void(const std::string&)> info;
+};
+
+struct RunSummary {
+  std::array<std::size_t, io::kNumSpecies> count{};  // per species code
+  std::int64_t settle_steps = 0, flow_steps = 0;     // performed by this call
+  double wall_seconds = 0.0;
+  double particle_steps_per_second = 0.0;  // mobile particle-steps / wall s
+  std::size_t frames_written = 0;          // by this call
+  std::size_t neighbor_rebuilds = 0;       // by this call
+  std::size_t frames_in_file = 0;
+  std::optional<double> steady_state_time;  // tau of flow
+  double final_time = 0.0;
+};
+
+// A new run from a scene. Throws sim::StabilityError (the trajectory written
+// so far is flushed, closed and valid) or std::runtime_error.
+RunSummary run_chute(const io::Scene& scene, const RunOptions& options);
+
+// Continues the run in `path` from its last checkpoint, in the same file, up
+// to the stored scene's duration (options.restart_overrides may change it).
+RunSummary continue_chute(const std::string& path, const RunOptions& options);
+
+}  // namespace powderflow::sim

@@ -1,0 +1,139 @@
+// The DEM engine: spheres with translation and rotation in a box periodic in
+// x and y (open in z), gravity tilted by the chute angle, a fixed rough bed,
+// an optional backing wall, and temporary side walls for filling. One
+// velocity-Verlet step per call; the contact law lives behind
+// sim/contact_law.h. Design and numerics: docs/physics.md, "Engine".
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "io/frame.h"
+#include "io/scene.h"
+#include "sim/contact_history.h"
+#include "sim/contact_law.h"
+#include "sim/neighbor_list.h"
+#include "sim/particles.h"
+#include "sim/steady_state.h"
+#include "sim/timestep.h"
+
+namespace powderflow::sim {
+
+// A numerical instability: NaN/inf, an overlap beyond scene.max_overlap, or
+// kinetic energy beyond the energy budget. The message names the particle,
+// the pair type and the suggested stable time step.
+class StabilityError : public std::runtime_error {
+ public:
+  StabilityError(const std::string& what, std::int64_t particle_id, std::string pair, double suggested_dt)
+      : std::runtime_error(what),
+        particle_id_(particle_id),
+        pair_(std::move(pair)),
+        suggested_dt_(suggested_dt) {}
+  std::int64_t particle_id() const { return particle_id_; }
+  const std::string& pair() const { return pair_; }
+  double suggested_dt() const { return suggested_dt_; }
+
+ private:
+  std::int64_t particle_id_;
+  std::string pair_;
+  double suggested_dt_;
+};
+
+// Relative Verlet skin: skin = kSkinFraction * smallest mobile diameter.
+inline constexpr double kSkinFraction = 0.2;
+
+class Engine {
+ public:
+  // `initial` holds every particle, the bed (species kBed, fixed) included;
+  // its box is the simulation box. Computes the initial forces.
+  Engine(const io::Scene& scene, const io::Frame& initial);
+  // Continues from a checkpoint written by checkpoint(): the same scene gives
+  // the same trajectory as the uninterrupted run, bit for bit.
+  static Engine from_checkpoint(const io::Scene& scene, const io::Checkpoint& checkpoint);
+
+  // One velocity-Verlet step. Throws StabilityError.
+  void step();
+
+  // Temporary planes at x = 0 and x = Lx (filling); pairs across the x
+  // boundary do not interact while they stand.
+  void set_side_walls(bool on);
+  bool side_walls() const { return side_walls_; }
+  // Starts the flow: removes the side walls, resets step and time to zero,
+  // and starts the energy budget and steady-state detection.
+  void start_flow();
+
+  // The current state (box, ids, species, radii, masses, x, v, omega).
+  io::Frame frame() const;
+  // Full state for a restart.
+  io::Checkpoint checkpoint() const;
+  // Rebuilds the neighbour list before the next force evaluation. Results do
+  // not depend on when the list is rebuilt: each particle sums its touching
+  // pairs in ascending partner index, whatever the list holds besides.
+  void request_rebuild() { rebuild_pending_ = true; }
+
+  std::int64_t step_count() const { return step_; }
+  double time() const { return static_cast<double>(step_) * dt_; }
+  double time_step() const { return dt_; }
+  double kinetic_energy() const;  // translational + rotational, mobile particles
+  const Particles& particles() const { return p_; }
+  const io::Box& box() const { return box_; }
+  const NeighborList& neighbors() const { return list_; }
+  std::size_t num_rebuilds() const { return rebuilds_; }
+  const TimestepReport& timestep_report() const { return report_; }
+  const PairLaw& law(int a, int b) const { return laws_[a][b]; }
+  // When steady state began (flow time, tau), once detected.
+  std::optional<double> steady_state_time() const { return steady_.start_time(); }
+  // True on the step at which steady state was first detected.
+  bool steady_state_just_detected() const { return steady_just_detected_; }
+
+ private:
+  Engine(const io::Scene& scene, const io::Frame& initial, bool compute_initial_forces);
+  void rebuild();
+  void compute_forces();
+  template <io::NormalModel kNormal, io::TangentialModel kTangential>
+  double pair_pass();  // per-pair forces into the pair arrays; returns the worst overlap ratio
+  void wall_contact(std::size_t i, int axis, double sign, double gap, PairShear& shear, std::size_t slot,
+                    double& fx, double& fy, double& fz, double& tx, double& ty, double& tz,
+                    double& worst) const;
+  void check_overlap(double worst) const;
+  void check_state();
+  [[noreturn]] void fail(const std::string& what, std::size_t i, int partner_species) const;
+  std::string state_text() const;
+  void restore_state(const std::string& text);
+
+  io::Scene scene_;
+  io::Box box_;
+  Particles p_;
+  std::array<std::array<PairLaw, io::kNumSpecies>, io::kNumSpecies> laws_{};
+  TimestepReport report_;
+  double dt_ = 0.0;
+  Vec3 gravity_ = Vec3::Zero();
+  double skin_ = 0.0;
+  bool backing_wall_ = true;
+  bool side_walls_ = false;
+  bool flowing_ = false;
+
+  NeighborList list_;
+  RebuildTrigger trigger_;
+  bool rebuild_pending_ = true;
+  std::size_t rebuilds_ = 0;
+  PairShear shear_;                      // per pair of list_
+  std::vector<std::uint8_t> touching_;   // per pair: in contact at the last evaluation
+  std::vector<double> pfx_, pfy_, pfz_;  // per pair: force on first
+  std::vector<double> pcx_, pcy_, pcz_;  // per pair: n x F_t (torque = -r n x F_t)
+  PairShear wall_shear_;                 // backing wall, per particle
+  PairShear side_shear_lo_, side_shear_hi_;
+
+  std::int64_t step_ = 0;
+  // Energy budget: kinetic energy may not exceed twice (KE at the start plus
+  // the work done by gravity since), plus a floor.
+  double ke_start_ = 0.0, gravity_work_ = 0.0, last_power_ = 0.0;
+  std::int64_t last_check_step_ = 0;
+  SteadyStateDetector steady_;
+  bool steady_just_detected_ = false;
+};
+
+}  // namespace powderflow::sim

@@ -1,0 +1,60 @@
+// Candidate contact pairs: a Verlet list built from cell grids, stored as a
+// half list in CSR form. Positions must lie inside the box on periodic axes.
+//
+// Two grids keep a 10:1 size ratio cheap: particles are split into "small"
+// and "large" by radius; small-small pairs are found in a grid of small
+// particles with small cells, every pair involving a large particle through
+// the large particle's search (of the small grid and of a grid of large
+// particles with large cells). Lubricant-lubricant pairs are never searched
+// through bulk-sized cells. Building is linear in N.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "io/frame.h"
+#include "sim/particles.h"
+
+namespace powderflow::sim {
+
+struct NeighborList {
+  // Pairs p = offsets[i] .. offsets[i+1]-1 have first[p] == i < second[p];
+  // within one i the partners ascend. The pair set depends only on the
+  // positions, never on the order cells were visited.
+  std::vector<std::uint32_t> offsets;  // size n + 1
+  std::vector<std::uint32_t> first, second;
+  // Pairs touching particle k: incident[incident_offsets[k] .. incident_offsets[k+1]-1],
+  // each (pair index << 1) | (k == second[p]), pair indices ascending.
+  std::vector<std::uint32_t> incident_offsets;
+  std::vector<std::uint32_t> incident;
+  double skin = 0.0;
+
+  std::size_t num_pairs() const { return first.size(); }
+};
+
+// All pairs (i, j) with |x_i - x_j| < r_i + r_j + skin (minimum image on
+// periodic axes), except pairs of two fixed particles. Throws if the box is
+// too small for the minimum image convention (cut-off >= half a box length).
+NeighborList build_neighbor_list(const Particles& p, const io::Box& box, double skin);
+
+// Tracks displacements since the last build; a rebuild is due when any
+// particle has moved more than half the skin.
+class RebuildTrigger {
+ public:
+  void reset(const Particles& p);
+  bool due(const Particles& p, const io::Box& box, double skin) const;
+
+ private:
+  std::vector<double> x0_, y0_, z0_;
+};
+
+// Minimum-image component of a separation on one axis (|d| < length assumed).
+inline double minimum_image(double d, double length, bool periodic) {
+  if (!periodic) return d;
+  if (d > 0.5 * length) return d - length;
+  if (d < -0.5 * length) return d + length;
+  return d;
+}
+
+}  // namespace powderflow::sim

@@ -1,0 +1,75 @@
+#include "analysis/flow/flow.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "tests/analysis/analysis_test_frames.h"
+
+namespace powderflow::analysis {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// A bed layer (centres z = 0.5) under M mobile simple-cubic layers at z = k + 1.5.
+io::Frame layered(int m, double (*vx_of_layer)(int)) {
+  auto f = testing::empty_frame(4, 4, m + 2.0);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      testing::add_particle(f, io::kBed, 0.5, i + 0.5, j + 0.5, 0.5);
+      for (int k = 0; k < m; ++k) testing::add_particle(f, io::kBulk, 0.5, i + 0.5, j + 0.5, k + 1.5, vx_of_layer(k));
+    }
+  return f;
+}
+
+FlowResult flow_of(const io::Frame& f, double width) {
+  const auto grid = make_slab_grid(0, f.box.hi[2] + 1, width);
+  return compute_flow(compute_packing(f, grid), compute_velocity_profile(f, grid), bed_top(f), f.box.length(1), {});
+}
+
+TEST(Flow, PlugFlowRateSurfaceAndThickness) {
+  const int m = 6;
+  const auto f = layered(m, [](int) { return 0.7; });
+  const auto r = flow_of(f, 1.0);
+  EXPECT_NEAR(r.base, 1.0, 1e-14);
+  EXPECT_NEAR(r.phi_reference, kPi / 6, 1e-12);
+  EXPECT_NEAR(r.free_surface, 1.0 + m, 1e-12);  // phi drops from pi/6 to 0 across the top bin edge
+  EXPECT_NEAR(r.surface_velocity, 0.7, 1e-12);
+  EXPECT_NEAR(r.layer_bottom, 1.0, 1e-12);
+  EXPECT_NEAR(r.thickness, m, 1e-12);
+  // Q = L_y int phi v dz = sum_i V_i v_i / L_x = 16 m (pi/6) 0.7 / 4.
+  EXPECT_NEAR(r.flow_rate, 16 * m * kPi / 6 * 0.7 / 4, 1e-12);
+}
+
+TEST(Flow, ShearedLayerOverAStagnantBase) {
+  // Layers 0..2 at rest, layers k >= 3 at v = k - 2: the layer bottom is where
+  // v = 0.05 v_s between bin centres 3.5 (v = 0) and 4.5 (v = 1).
+  const int m = 8;
+  const auto f = layered(m, [](int k) { return k < 3 ? 0.0 : k - 2.0; });
+  const auto r = flow_of(f, 1.0);
+  const double v_s = m - 1 - 2.0;  // top layer's velocity (no data above it)
+  EXPECT_NEAR(r.surface_velocity, v_s, 1e-12);
+  EXPECT_NEAR(r.layer_bottom, 3.5 + 0.05 * v_s, 1e-12);
+  EXPECT_NEAR(r.thickness, 1.0 + m - (3.5 + 0.05 * v_s), 1e-12);
+  double sum = 0;
+  for (int k = 3; k < m; ++k) sum += k - 2.0;
+  EXPECT_NEAR(r.flow_rate, 16 * kPi / 6 * sum / 4, 1e-12);
+}
+
+TEST(Flow, FlowRateIsTheVolumeFluxForAnyBinning) {
+  // Fine bins and a polydisperse, sheared random-ish packing: Q = sum V v / L_x.
+  auto f = testing::empty_frame(5, 5, 8);
+  double expected = 0;
+  for (int k = 0; k < 50; ++k) {
+    const double r = 0.425 + 0.003 * k, z = 0.6 + 0.13 * k;
+    testing::add_particle(f, io::kBulk, r, 0.1 * k, 0.07 * k, z, 0.5 * z);
+    expected += 4.0 / 3 * kPi * r * r * r * 0.5 * z / 5;
+  }
+  testing::add_particle(f, io::kLubricant, 0.05, 1, 1, 1, 10.0);  // lubricant does not count
+  const auto r = flow_of(f, 0.05);
+  EXPECT_NEAR(r.flow_rate, expected, 1e-12 * expected);
+}
+
+}  // namespace
+}  // namespace powderflow::analysis

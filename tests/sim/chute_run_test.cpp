@@ -1,0 +1,138 @@
+// The run protocol with its trajectory file (sim/chute_run.h): restart
+// equivalence through the file and the CLI, and a stability error that
+// leaves a valid trajectory behind.
+#include "sim/chute_run.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "io/h5md_reader.h"
+#include "sim/engine.h"
+#include "sim/scene_builder.h"
+#include "tests/sim/seed_scene.h"
+
+namespace powderflow::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_dir() {
+  const fs::path dir = fs::temp_directory_path() / ("powderflow-chute-run-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+io::Scene tiny_run_scene() {
+  io::Scene s = test::seed_scene();
+  s.length_x = 3.0;
+  s.length_y = 3.0;
+  s.bulk.count = 12;
+  s.number_ratio = 10;
+  s.lubricant.count = 120;
+  s.time_step = 1e-5;
+  s.settle_time = 0.002;
+  s.duration = 0.004;
+  s.output_interval = 0.001;
+  s.flush_every = 1;
+  s.check_every = 50;
+  s.steady_window = 0.001;
+  return s;
+}
+
+void expect_same_frames(const std::string& a_path, const std::string& b_path) {
+  const io::H5mdReader a(a_path), b(b_path);
+  ASSERT_EQ(a.num_frames(), b.num_frames());
+  for (std::size_t k = 0; k < a.num_frames(); ++k) {
+    const io::Frame fa = a.read_frame(k), fb = b.read_frame(k);
+    EXPECT_EQ(fa.step, fb.step);
+    EXPECT_TRUE(fa.particles.x == fb.particles.x) << "frame " << k;
+    EXPECT_TRUE(fa.particles.z == fb.particles.z) << "frame " << k;
+    EXPECT_TRUE(fa.particles.vx == fb.particles.vx) << "frame " << k;
+    EXPECT_TRUE(fa.particles.wy == fb.particles.wy) << "frame " << k;
+  }
+}
+
+TEST(ChuteRun, RestartInTheSameFileGivesTheUninterruptedTrajectory) {
+  omp_set_num_threads(1);
+  const fs::path dir = temp_dir();
+  const io::Scene scene = tiny_run_scene();
+  RunOptions whole;
+  whole.output = (dir / "whole.h5").string();
+  whole.overwrite = true;
+  const RunSummary full = run_chute(scene, whole);
+  EXPECT_EQ(full.frames_in_file, 5u);  // t = 0, 0.001, ..., 0.004
+
+  io::Scene half_scene = scene;
+  half_scene.duration = 0.002;
+  RunOptions half;
+  half.output = (dir / "half.h5").string();
+  half.overwrite = true;
+  run_chute(half_scene, half);
+  RunOptions more;
+  more.restart_overrides = {"run.duration=0.004"};
+  const RunSummary rest = continue_chute(half.output, more);
+  EXPECT_EQ(rest.flow_steps, 200);
+  EXPECT_EQ(rest.frames_in_file, 5u);
+  expect_same_frames(whole.output, half.output);
+  fs::remove_all(dir);
+}
+
+TEST(ChuteRun, CommandLineRunAndRestart) {
+  const fs::path dir = temp_dir();
+  const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+  const std::string common = " --quiet --set fill.settle_time=0.001 --set run.output_interval=0.001";
+  const std::string whole = (dir / "cli_whole.h5").string(), part = (dir / "cli_part.h5").string();
+  const std::string bin = POWDERFLOW_BINARY;
+  ASSERT_EQ(
+      std::system(
+          (bin + " run " + demo + " -o " + whole + common + " --set run.duration=0.003 > /dev/null").c_str()),
+      0);
+  ASSERT_EQ(
+      std::system(
+          (bin + " run " + demo + " -o " + part + common + " --set run.duration=0.001 > /dev/null").c_str()),
+      0);
+  EXPECT_NE(std::system((bin + " run " + demo + " -o " + part + common + " 2> /dev/null").c_str()), 0)
+      << "an existing file needs --force";
+  ASSERT_EQ(std::system(
+                (bin + " run --restart " + part + " --quiet --threads 2 --set run.duration=0.003 > /dev/null")
+                    .c_str()),
+            0);
+  expect_same_frames(whole, part);
+  fs::remove_all(dir);
+}
+
+TEST(ChuteRun, InstabilityStopsTheRunAndLeavesAValidFileWithoutNaN) {
+  omp_set_num_threads(1);
+  const fs::path dir = temp_dir();
+  io::Scene scene = tiny_run_scene();
+  scene.time_step = 10.0 * Engine(scene, build_chute(scene)).timestep_report().stable_dt;
+  scene.settle_time = 0.0;
+  scene.duration = 5.0;
+  scene.output_interval = 20 * scene.time_step;
+  RunOptions options;
+  options.output = (dir / "unstable.h5").string();
+  options.overwrite = true;
+  try {
+    run_chute(scene, options);
+    FAIL() << "expected a StabilityError";
+  } catch (const StabilityError& e) {
+    EXPECT_NE(std::string(e.what()).find("suggested stable time step"), std::string::npos);
+  }
+  const io::H5mdReader reader(options.output);
+  ASSERT_GT(reader.num_frames(), 1u) << "frames before the instability are kept";
+  for (std::size_t k = 0; k < reader.num_frames(); ++k) {
+    const io::Frame f = reader.read_frame(k);
+    for (const auto* v : {&f.particles.x, &f.particles.y, &f.particles.z, &f.particles.vx, &f.particles.vy,
+                          &f.particles.vz}) {
+      for (double c : *v) ASSERT_TRUE(std::isfinite(c)) << "frame " << k;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace powderflow::sim

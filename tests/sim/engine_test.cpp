@@ -1,0 +1,375 @@
+// Verification of the engine (sim/engine.h): energy conservation and its
+// second-order convergence, periodic images, determinism for any thread
+// count, checkpoint/restart equivalence, a short chute flow, stability errors.
+#include "sim/engine.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "sim/scene_builder.h"
+#include "tests/sim/seed_scene.h"
+
+namespace powderflow::sim {
+namespace {
+
+// Elastic, frictionless, cohesionless, weightless spheres of d = 1, m = 1.
+io::Scene elastic_scene(double dt) {
+  io::Scene s = test::seed_scene();
+  s.bulk.polydispersity = 0.0;
+  s.lubricant.count = 0;
+  s.number_ratio = 0.0;
+  s.gravity = 0.0;
+  s.bed_backing_wall = false;
+  for (auto& row : s.pair) {
+    for (auto& m : row) m = io::PairMaterial{0.0, 1.0, 0.0};
+  }
+  s.time_step = dt;
+  s.check_every = 1000;
+  return s;
+}
+
+// 50 spheres on a jittered lattice in a fully periodic 10^3 box, random velocities.
+io::Frame gas(std::size_t n, std::uint32_t seed) {
+  io::Frame f;
+  f.box.lo = {0, 0, 0};
+  f.box.hi = {10, 10, 10};
+  f.box.periodic = {true, true, true};
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  f.particles.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    auto& a = f.particles;
+    a.id[k] = static_cast<std::int64_t>(k);
+    a.species[k] = io::kBulk;
+    a.radius[k] = 0.5;
+    a.mass[k] = 1.0;
+    a.x[k] = 2.5 * static_cast<double>(k % 4) + 1.25 + 0.5 * u(rng);
+    a.y[k] = 2.5 * static_cast<double>((k / 4) % 4) + 1.25 + 0.5 * u(rng);
+    a.z[k] = 2.5 * static_cast<double>(k / 16) + 1.25 + 0.5 * u(rng);
+    a.vx[k] = u(rng);
+    a.vy[k] = u(rng);
+    a.vz[k] = u(rng);
+    a.wx[k] = a.wy[k] = a.wz[k] = 0.0;
+  }
+  return f;
+}
+
+// Kinetic energy plus the Hertz elastic energy (8/15) Y* sqrt(R*) delta^{5/2}
+// of every overlapping pair (brute force, minimum image).
+double total_energy(const Engine& e) {
+  const Particles& p = e.particles();
+  const double y_eff = e.law(io::kBulk, io::kBulk).y_eff;
+  double u = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      double d2 = 0.0;
+      const double d[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
+      for (int a = 0; a < 3; ++a) {
+        const double l = e.box().length(a);
+        const double c = d[a] - l * std::round(d[a] / l);
+        d2 += c * c;
+      }
+      const double overlap = p.radius[i] + p.radius[j] - std::sqrt(d2);
+      if (overlap > 0) {
+        const double r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+        u += 8.0 / 15.0 * y_eff * std::sqrt(r_eff) * std::pow(overlap, 2.5);
+      }
+    }
+  }
+  return e.kinetic_energy() + u;
+}
+
+struct Drift {
+  double max_error = 0.0;    // over every step
+  double final_error = 0.0;  // at the end
+  std::size_t rebuilds = 0;
+};
+
+Drift energy_error(double dt, double duration) {
+  omp_set_num_threads(1);
+  Engine e(elastic_scene(dt), gas(50, 3));
+  const double e0 = total_energy(e);
+  Drift d;
+  const auto steps = std::llround(duration / dt);
+  for (long long k = 1; k <= steps; ++k) {
+    e.step();
+    d.max_error = std::max(d.max_error, std::abs(total_energy(e) - e0) / e0);
+  }
+  d.final_error = std::abs(total_energy(e) - e0) / e0;
+  d.rebuilds = e.num_rebuilds();
+  return d;
+}
+
+// Velocity Verlet conserves a shadow energy: the error of the true energy
+// stays bounded (no drift over ~100 collisions) and scales as dt^2. The Hertz
+// contact time at v ~ 1 is ~5e-3 tau, so dt = 2e-4 is ~25 steps per contact.
+TEST(EngineVerification, ElasticGasConservesEnergyAtSecondOrder) {
+  const double duration = 3.0;
+  const Drift coarse = energy_error(2e-4, duration);
+  const Drift medium = energy_error(1e-4, duration);
+  const Drift fine = energy_error(5e-5, duration);
+  std::cout << "max |E - E0|/E0: dt 2e-4 " << coarse.max_error << ", 1e-4 " << medium.max_error << ", 5e-5 "
+            << fine.max_error << "; at the end " << coarse.final_error << ", " << medium.final_error << ", "
+            << fine.final_error << " (ratios " << coarse.max_error / medium.max_error << ", "
+            << medium.max_error / fine.max_error << "); rebuilds " << medium.rebuilds << "\n";
+  EXPECT_GT(medium.rebuilds, 5u) << "the gas must move enough to exercise rebuilds";
+  EXPECT_LT(coarse.max_error, 5e-4);
+  const double r1 = coarse.max_error / medium.max_error, r2 = medium.max_error / fine.max_error;
+  EXPECT_GT(r1, 3.0);
+  EXPECT_LT(r1, 5.0);
+  EXPECT_GT(r2, 3.0);
+  EXPECT_LT(r2, 5.0);
+}
+
+// Two overlapping spheres with relative velocity and spin, once inside the
+// box and once straddling a periodic boundary: the same forces and torques.
+TEST(EngineVerification, PairAcrossEachPeriodicBoundaryFeelsTheSameForce) {
+  io::Scene s = test::seed_scene();
+  s.gravity = 0.0;
+  s.bed_backing_wall = false;
+  s.lubricant.count = 0;
+  s.time_step = 1e-5;
+  const auto make = [](double x0, double y0, double x1, double y1) {
+    io::Frame f;
+    f.box.lo = {0, 0, 0};
+    f.box.hi = {5, 5, 5};
+    f.box.periodic = {true, true, false};
+    auto& a = f.particles;
+    a.resize(2);
+    for (int k = 0; k < 2; ++k) {
+      a.id[k] = k;
+      a.species[k] = io::kBulk;
+      a.radius[k] = k == 0 ? 0.5 : 0.45;
+      a.mass[k] = k == 0 ? 1.0 : 0.729;
+      a.z[k] = 2.0 + 0.1 * k;
+      a.vx[k] = k == 0 ? 0.3 : -0.2;
+      a.vy[k] = k == 0 ? -0.1 : 0.4;
+      a.vz[k] = 0.05 * k;
+      a.wx[k] = 1.0 - k;
+      a.wy[k] = 2.0 * k;
+      a.wz[k] = -0.5;
+    }
+    a.x = {x0, x1};
+    a.y = {y0, y1};
+    return f;
+  };
+  // Inside: separation (0.9, 0.2, -0.1) from 1 to 0 is |d| = 0.927 < 0.95.
+  const Engine inside(s, make(2.5, 2.5, 1.6, 2.3));
+  const Engine across_x(s, make(0.3, 2.5, 4.4, 2.3));
+  const Engine across_y(s, make(2.5, 0.1, 1.6, 4.9));
+  const Engine across_corner(s, make(0.3, 0.1, 4.4, 4.9));
+  const Particles& ref = inside.particles();
+  ASSERT_GT(std::abs(ref.fx[0]), 1.0) << "the pair must be in contact";
+  for (const Engine* e : {&across_x, &across_y, &across_corner}) {
+    const Particles& p = e->particles();
+    for (int k = 0; k < 2; ++k) {
+      const double scale = std::abs(ref.fx[0]);
+      EXPECT_NEAR(p.fx[k], ref.fx[k], 1e-12 * scale);
+      EXPECT_NEAR(p.fy[k], ref.fy[k], 1e-12 * scale);
+      EXPECT_NEAR(p.fz[k], ref.fz[k], 1e-12 * scale);
+      EXPECT_NEAR(p.tx[k], ref.tx[k], 1e-12 * scale);
+      EXPECT_NEAR(p.ty[k], ref.ty[k], 1e-12 * scale);
+      EXPECT_NEAR(p.tz[k], ref.tz[k], 1e-12 * scale);
+    }
+  }
+}
+
+// One bulk sphere on the backing wall (bulk-bed material, mu = 0.2): it rolls
+// without slip at a = 5/7 g sin(theta) when tan(theta) < 7 mu / 2, and slides
+// at a = g (sin(theta) - mu cos(theta)) beyond. Checks wall forces and torques.
+TEST(EngineVerification, SphereOnTheBackingWallRollsOrSlides) {
+  omp_set_num_threads(1);
+  for (double theta_deg : {10.0, 45.0}) {
+    io::Scene s = test::seed_scene();
+    s.lubricant.count = 0;
+    s.inclination_deg = theta_deg;
+    s.time_step = 1e-4;
+    io::Frame f;
+    f.box.lo = {0, 0, 0};
+    f.box.hi = {5, 5, 5};
+    auto& a = f.particles;
+    a.resize(1);
+    a.id[0] = 0;
+    a.species[0] = io::kBulk;
+    a.radius[0] = 0.5;
+    a.mass[0] = 1.0;
+    a.x[0] = a.y[0] = 2.5;
+    a.z[0] = 0.5;
+    a.vx[0] = a.vy[0] = a.vz[0] = a.wx[0] = a.wy[0] = a.wz[0] = 0.0;
+    Engine e(s, f);
+    for (int k = 0; k < 3000; ++k) e.step();  // the normal bounce decays
+    const double v0 = e.particles().vx[0];
+    for (int k = 0; k < 5000; ++k) e.step();
+    const double accel = (e.particles().vx[0] - v0) / 0.5;
+    const double th = theta_deg * std::numbers::pi / 180.0;
+    const double expected =
+        std::tan(th) < 3.5 * 0.2 ? 5.0 / 7.0 * std::sin(th) : std::sin(th) - 0.2 * std::cos(th);
+    EXPECT_NEAR(accel, expected, 0.01 * expected) << theta_deg << " deg";
+    if (theta_deg < 20.0) {
+      // Rolling: the contact point v + w x (-r z) is at rest, i.e. v_x = r w_y.
+      EXPECT_NEAR(e.particles().vx[0], 0.5 * e.particles().wy[0], 1e-3 * e.particles().vx[0]);
+    }
+  }
+}
+
+// A tiny lubricated chute at the seed parameters (density reading).
+io::Scene tiny_chute() {
+  io::Scene s = test::seed_scene();
+  s.length_x = 3.0;
+  s.length_y = 3.0;
+  s.bulk.count = 16;
+  s.number_ratio = 30;
+  s.lubricant.count = 480;
+  s.time_step = 1e-5;
+  s.check_every = 50;
+  s.steady_window = 0.002;
+  return s;
+}
+
+void expect_same_state(const io::Frame& a, const io::Frame& b) {
+  const auto& p = a.particles;
+  const auto& q = b.particles;
+  EXPECT_EQ(a.step, b.step);
+  for (auto field : {&io::ParticleArrays::x, &io::ParticleArrays::y, &io::ParticleArrays::z,
+                     &io::ParticleArrays::vx, &io::ParticleArrays::vy, &io::ParticleArrays::vz,
+                     &io::ParticleArrays::wx, &io::ParticleArrays::wy, &io::ParticleArrays::wz}) {
+    EXPECT_TRUE(p.*field == q.*field) << "bitwise equal arrays";
+  }
+}
+
+io::Frame run_tiny(int threads, std::int64_t settle, std::int64_t flow) {
+  omp_set_num_threads(threads);
+  const io::Scene s = tiny_chute();
+  Engine e(s, build_chute(s));
+  e.set_side_walls(true);
+  for (std::int64_t k = 0; k < settle; ++k) e.step();
+  e.start_flow();
+  for (std::int64_t k = 0; k < flow; ++k) e.step();
+  omp_set_num_threads(1);
+  return e.frame();
+}
+
+TEST(EngineVerification, SameSeedGivesTheSameTrajectoryForAnyThreadCount) {
+  const io::Frame one_a = run_tiny(1, 600, 600), one_b = run_tiny(1, 600, 600);
+  expect_same_state(one_a, one_b);
+  const io::Frame two_a = run_tiny(2, 600, 600), two_b = run_tiny(2, 600, 600);
+  expect_same_state(two_a, two_b);
+  // The gather sums each particle's pairs in a fixed order: 1 == 2 threads.
+  expect_same_state(one_a, two_a);
+  EXPECT_NE(one_a.particles.z, build_chute(tiny_chute()).particles.z) << "particles moved";
+}
+
+// Restart equivalence rests on this: the neighbour list's content and
+// rebuild times do not change a single bit of the trajectory.
+TEST(EngineVerification, RebuildTimingDoesNotChangeTheTrajectory) {
+  omp_set_num_threads(1);
+  const io::Scene s = tiny_chute();
+  Engine a(s, build_chute(s)), b(s, build_chute(s));
+  a.set_side_walls(true);
+  b.set_side_walls(true);
+  for (int k = 0; k < 800; ++k) {
+    a.step();
+    b.request_rebuild();
+    b.step();
+  }
+  EXPECT_EQ(b.num_rebuilds(), 801u);
+  EXPECT_LT(a.num_rebuilds(), 100u);
+  expect_same_state(a.frame(), b.frame());
+}
+
+TEST(EngineVerification, RestartFromACheckpointContinuesBitwise) {
+  omp_set_num_threads(1);
+  const io::Scene s = tiny_chute();
+  Engine a(s, build_chute(s));
+  a.set_side_walls(true);
+  for (int k = 0; k < 500; ++k) a.step();
+  a.start_flow();
+  for (int k = 0; k < 300; ++k) a.step();
+  const io::Checkpoint cp = a.checkpoint();
+  EXPECT_GT(cp.history.size(), 10u) << "the checkpoint must carry contact springs";
+  for (int k = 0; k < 700; ++k) a.step();
+
+  Engine b = Engine::from_checkpoint(s, cp);
+  EXPECT_EQ(b.step_count(), 300);
+  for (int k = 0; k < 700; ++k) b.step();
+  expect_same_state(a.frame(), b.frame());
+  EXPECT_EQ(a.steady_state_time(), b.steady_state_time());
+}
+
+// Bulk only, 4 x 4 box, 40 spheres: after filling, the layer accelerates
+// down-slope from rest and stays inside the periodic box, above the bed.
+TEST(EngineVerification, ChuteFlowsDownSlopeAndNothingEscapes) {
+  io::Scene s = test::seed_scene();
+  s.length_x = 4.0;
+  s.length_y = 4.0;
+  s.bulk.count = 40;
+  s.lubricant.count = 0;
+  s.number_ratio = 0.0;
+  s.time_step = 1e-4;
+  omp_set_num_threads(1);
+  const io::Frame initial = build_chute(s);
+  Engine e(s, initial);
+  e.set_side_walls(true);
+  for (int k = 0; k < 20000; ++k) e.step();
+  e.start_flow();
+  const auto mean_vx = [](const Engine& eng) {
+    const Particles& p = eng.particles();
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.species[i] != io::kBulk) continue;
+      sum += p.vx[i];
+      ++n;
+    }
+    return sum / n;
+  };
+  const double v_start = mean_vx(e);
+  EXPECT_LT(std::abs(v_start), 0.05) << "settled inside the walls";
+  std::vector<double> v;
+  for (int block = 0; block < 4; ++block) {
+    for (int k = 0; k < 2500; ++k) e.step();
+    v.push_back(mean_vx(e));
+  }
+  std::cout << "mean v_x at t = 0.25, 0.5, 0.75, 1.0 tau: " << v[0] << " " << v[1] << " " << v[2] << " "
+            << v[3] << "\n";
+  EXPECT_GT(v[0], 0.0);
+  for (std::size_t k = 1; k < v.size(); ++k) EXPECT_GT(v[k], v[k - 1]) << "accelerating from rest";
+  const Particles& p = e.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_GE(p.x[i], 0.0);
+    EXPECT_LT(p.x[i], 4.0);
+    EXPECT_GE(p.y[i], 0.0);
+    EXPECT_LT(p.y[i], 4.0);
+    if (p.species[i] != io::kBed) {
+      EXPECT_GT(p.z[i], 0.0);
+    }
+  }
+}
+
+TEST(EngineVerification, TenTimesTooLargeTimeStepStopsWithAClearError) {
+  omp_set_num_threads(1);
+  io::Scene s = tiny_chute();
+  const double stable = Engine(s, build_chute(s)).timestep_report().stable_dt;
+  s.time_step = 10.0 * stable;
+  Engine e(s, build_chute(s));
+  e.set_side_walls(true);
+  try {
+    for (int k = 0; k < 200000; ++k) e.step();
+    FAIL() << "no instability detected at dt = " << s.time_step;
+  } catch (const StabilityError& err) {
+    const std::string what = err.what();
+    std::cout << what << "\n";
+    EXPECT_NE(what.find(err.pair()), std::string::npos);
+    EXPECT_NE(what.find("suggested stable time step"), std::string::npos);
+    EXPECT_NE(what.find("particle id"), std::string::npos);
+    EXPECT_LT(err.suggested_dt(), s.time_step / 3.0);
+    EXPECT_GT(err.suggested_dt(), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace powderflow::sim
