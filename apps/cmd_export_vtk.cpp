@@ -42,9 +42,13 @@ int cmd_export_vtk(const Args& args) {
       "xdmf", "write TRAJ.xmf next to the trajectory")("frames", po::value<std::string>(),
                                                        "frames a:b (0-based, b excluded; a: or :b)")(
       "every", po::value(&every)->default_value(1), "every K-th frame of the range")(
-      "coverage", po::value(&coverage), "per-particle CSV with columns [frame,]id,coverage")(
-      "coordination", po::value(&coordination), "per-particle CSV with columns [frame,]id,coordination")(
-      "contacts", po::value(&contacts), "contact list CSV with columns [frame,]i,j (particle ids)");
+      "coverage", po::value(&coverage),
+      "per-particle CSV with columns id,coverage and frame, step or time (analyze: coverage_particles.csv)")(
+      "coordination", po::value(&coordination),
+      "per-particle CSV with columns id,coordination [frame|step|time]")(
+      "contacts", po::value(&contacts),
+      "contact pairs (particle ids id_i,id_j or i,j): one CSV [frame|step|time], or the directory of "
+      "contacts_STEP.csv from analyze --contacts");
   po::positional_options_description pos;
   pos.add("trajectory", 1);
   po::variables_map vm;
@@ -81,8 +85,11 @@ int cmd_export_vtk(const Args& args) {
   if (!coordination.empty()) {
     scalars.push_back({"coordination", viz::FrameCsv(coordination, {"id", "coordination"})});
   }
-  std::optional<viz::FrameCsv> contact_csv;
-  if (!contacts.empty()) contact_csv.emplace(contacts, std::vector<std::string>{"i", "j"});
+  // Contacts: one CSV for every frame, or the directory `powderflow analyze
+  // --contacts` writes (contacts_STEP.csv per analysed instant).
+  const bool contact_dir = !contacts.empty() && fs::is_directory(contacts);
+  std::optional<viz::ContactCsv> contact_csv;
+  if (!contacts.empty() && !contact_dir) contact_csv.emplace(contacts);
 
   const fs::path dir(out);
   std::vector<viz::PvdEntry> particle_entries, contact_entries;
@@ -90,26 +97,32 @@ int cmd_export_vtk(const Args& args) {
     const io::Frame frame = reader.read_frame(k);
     std::vector<viz::PointScalar> extra;
     for (const auto& s : scalars) {
-      extra.push_back({s.name, viz::particle_values(s.csv, static_cast<std::int64_t>(k), frame)});
+      extra.push_back({s.name, viz::particle_values(s.csv, k, frame)});
     }
     const std::string name = numbered("particles", k);
     viz::write_particles_vtp(frame, extra, dir / name);
     particle_entries.push_back({frame.time, name});
-    if (contact_csv) {
-      const auto columns = contact_csv->rows(static_cast<std::int64_t>(k));
-      std::vector<viz::ContactPair> pairs(columns[0].size());
-      for (std::size_t r = 0; r < pairs.size(); ++r) {
-        pairs[r] = {static_cast<std::int64_t>(columns[0][r]), static_cast<std::int64_t>(columns[1][r])};
-      }
+    std::optional<std::vector<viz::ContactPair>> pairs;
+    if (contact_csv) pairs = contact_csv->pairs(k, frame);
+    const fs::path step_file = fs::path(contacts) / ("contacts_" + std::to_string(frame.step) + ".csv");
+    if (contact_dir && fs::exists(step_file)) pairs = viz::ContactCsv(step_file).pairs(k, frame);
+    if (pairs) {
       const std::string contact_name = numbered("contacts", k);
-      viz::write_contacts_vtp(frame, pairs, dir / contact_name);
+      viz::write_contacts_vtp(frame, *pairs, dir / contact_name);
       contact_entries.push_back({frame.time, contact_name});
     }
   }
   viz::write_pvd(particle_entries, dir / "particles.pvd");
-  if (contact_csv) viz::write_pvd(contact_entries, dir / "contacts.pvd");
-  std::cout << "wrote " << selected.size() << " frames to " << (dir / "particles.pvd").string()
-            << (contact_csv ? " and contacts.pvd" : "") << "\n";
+  std::cout << "wrote " << selected.size() << " frames to " << (dir / "particles.pvd").string() << "\n";
+  if (!contacts.empty()) {
+    if (contact_entries.empty()) {
+      throw std::runtime_error(contacts + ": no contact list for any selected frame (expected " +
+                               (contact_dir ? "files contacts_STEP.csv" : "rows for them") + ")");
+    }
+    viz::write_pvd(contact_entries, dir / "contacts.pvd");
+    std::cout << "wrote contact networks of " << contact_entries.size() << " frames to "
+              << (dir / "contacts.pvd").string() << "\n";
+  }
   return 0;
 }
 

@@ -45,7 +45,7 @@ int cmd_render(const Args& args) {
   std::string trajectory, output, crop, size, color_by, coverage;
   std::size_t every = 1;
   opts.add_options()("help,h", "this help")("trajectory", po::value(&trajectory), "H5MD trajectory")(
-      "frame", po::value<std::size_t>(), "one frame (0-based); default the last")(
+      "frame", po::value<long>(), "one frame (0-based; negative counts from the end, -1 = last); default the last")(
       "frames", po::value<std::string>(), "frames a:b (0-based, b excluded; a: or :b)")(
       "every", po::value(&every)->default_value(1), "every K-th frame of the range")(
       "output,o", po::value(&output)->default_value("snap.png"), "PNG file")(
@@ -53,7 +53,8 @@ int cmd_render(const Args& args) {
       "size", po::value(&size)->default_value("1600x1200"), "image WxH, pixels")(
       "color-by", po::value(&color_by)->default_value("species"), "species, velocity (|v|) or coverage")(
       "range", po::value<std::string>(), "colour scale lo:hi for velocity/coverage")(
-      "coverage", po::value(&coverage), "per-particle CSV with columns [frame,]id,coverage")(
+      "coverage", po::value(&coverage),
+      "per-particle CSV with columns id,coverage and frame, step or time (analyze: coverage_particles.csv)")(
       "no-scale-bar", "omit the 1 d_p scale bar")("no-time", "omit the time label");
   po::positional_options_description pos;
   pos.add("trajectory", 1);
@@ -96,7 +97,14 @@ int cmd_render(const Args& args) {
   if (series) {
     selected = select_frames(vm["frames"].as<std::string>(), every, reader.num_frames());
   } else {
-    const std::size_t k = vm.count("frame") ? vm["frame"].as<std::size_t>() : reader.num_frames() - 1;
+    const long n = static_cast<long>(reader.num_frames());
+    const long asked = vm.count("frame") ? vm["frame"].as<long>() : -1;
+    const long k_signed = asked < 0 ? n + asked : asked;
+    if (k_signed < 0 || k_signed >= n) {
+      throw std::runtime_error("--frame " + std::to_string(asked) + ": the trajectory has " + std::to_string(n) +
+                               " frames (0.." + std::to_string(n - 1) + ", or -1 for the last)");
+    }
+    const auto k = static_cast<std::size_t>(k_signed);
     selected = select_frames(std::to_string(k), 1, reader.num_frames());
   }
 
@@ -105,8 +113,7 @@ int cmd_render(const Args& args) {
     const auto start = std::chrono::steady_clock::now();
     const io::Frame frame = reader.read_frame(selected[n]);
     std::vector<double> values;
-    if (coverage_csv)
-      values = viz::particle_values(*coverage_csv, static_cast<std::int64_t>(selected[n]), frame);
+    if (coverage_csv) values = viz::particle_values(*coverage_csv, selected[n], frame);
     const fs::path png = series ? series_name(output, n + 1) : fs::path(output);
     renderer.render_png(frame, png, values);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

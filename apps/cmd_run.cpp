@@ -6,12 +6,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
 #include "apps/commands.h"
 #include "io/scene.h"
 #include "sim/chute_run.h"
+#include "sim/memory_estimate.h"
 
 namespace po = boost::program_options;
 
@@ -102,6 +104,22 @@ void print_summary(const sim::RunSummary& s, const std::string& path) {
     std::cout << "not reached\n";
 }
 
+// Refuses up front a scene whose estimated memory exceeds what the machine
+// has free, rather than being killed by the out-of-memory killer later.
+void refuse_if_too_large(const io::Scene& scene) {
+  const sim::MemoryEstimate need = sim::estimate_memory(scene);
+  const auto available = sim::available_memory_bytes();
+  if (!available || need.total_bytes <= *available) return;
+  constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
+  std::ostringstream msg;
+  msg << std::fixed << std::setprecision(2) << scene.source << ": the scene needs an estimated "
+      << need.total_bytes / kGiB << " GiB (" << need.particles << " particles x "
+      << std::setprecision(0) << need.bytes_per_particle << " bytes + " << std::setprecision(2)
+      << need.fixed_bytes / kGiB << " GiB), more than the " << *available / kGiB
+      << " GiB of memory available (MemAvailable in /proc/meminfo); reduce bulk.count or the box";
+  throw std::runtime_error(msg.str());
+}
+
 }  // namespace
 
 int cmd_run(const Args& args) {
@@ -157,6 +175,7 @@ int cmd_run(const Args& args) {
         throw std::runtime_error("expected a scene file: powderflow run SCENE.ini -o run.h5");
       if (output.empty()) throw std::runtime_error("expected an output file: -o run.h5");
       const io::Scene scene = io::read_scene(scene_path, overrides);
+      refuse_if_too_large(scene);
       options.output = output;
       summary = sim::run_chute(scene, options);
     }

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
   };
-  double cpu = 0;
+  double cpu = 0, cpu_contacts = 0, cpu_coverage = 0;
   for (int k = 0; k < frames; ++k) {
     io::Frame f = base;
     bench::jitter(f, static_cast<std::uint64_t>(k) + 10, 1e-4);
@@ -50,13 +50,17 @@ int main(int argc, char** argv) {
     const auto t0 = Clock::now();
     const auto contacts = analysis::compute_contacts(f, {});
     const auto t1 = Clock::now();
+    const double c1 = cpu_now();
     const auto cov = analysis::compute_coverage(f, contacts, {});
     const auto t2 = Clock::now();
+    const double c2 = cpu_now();
     const auto packing = analysis::compute_packing(f, grid);
     const auto velocity = analysis::compute_velocity_profile(f, grid);
     const auto flow = analysis::compute_flow(packing, velocity, analysis::bed_top(f), f.box.length(1), {});
     const auto t3 = Clock::now();
     cpu += cpu_now() - c0;
+    cpu_contacts += c1 - c0;
+    cpu_coverage += c2 - c1;
     t_contacts += seconds(t0, t1);
     t_coverage += seconds(t1, t2);
     t_profiles += seconds(t2, t3);
@@ -71,8 +75,8 @@ int main(int argc, char** argv) {
   std::printf("frames: %d\n", frames);
   std::printf("per frame: contacts %.1f ms, coverage %.1f ms, profiles+flow %.1f ms, total %.1f ms\n",
               1e3 * t_contacts / frames, 1e3 * t_coverage / frames, 1e3 * t_profiles / frames, 1e3 * total / frames);
-  std::printf("throughput: %.1f frames/s (wall); CPU time %.1f ms per frame (all threads)\n", frames / total,
-              1e3 * cpu / frames);
+  std::printf("throughput: %.1f frames/s (wall); CPU time %.1f ms per frame (all threads: contacts %.1f, coverage %.1f)\n",
+              frames / total, 1e3 * cpu / frames, 1e3 * cpu_contacts / frames, 1e3 * cpu_coverage / frames);
   std::printf("mean n_pl %.0f, mean coverage %.4f, coverage fallbacks %lld, mean Q_p %.3f\n", n_pl / frames,
               coverage / frames, static_cast<long long>(fallbacks), q / frames);
   std::printf("peak RSS: %.1f MB\n", usage.ru_maxrss / 1024.0);

@@ -17,6 +17,8 @@ using h5::Handle;
 namespace {
 
 constexpr int kNumSeries = 3;
+// Metadata reads retried in SWMR mode before a checksum failure is an error.
+constexpr unsigned kSwmrReadAttempts = 16;
 constexpr const char* kSeriesPaths[kNumSeries] = {lay::kPosition, lay::kVelocity, lay::kAngularVelocity};
 
 bool has_hdf5_signature(const std::string& path) {
@@ -82,7 +84,13 @@ void H5mdReader::Impl::open() {
   if (!has_hdf5_signature(path)) throw std::runtime_error("not an HDF5 file");
   // SWMR read sees a consistent file even while (or after) a writer runs or
   // crashed; files not written in SWMR mode need a plain open.
-  hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
+  // A metadata block failing its checksum is re-read, in SWMR mode, up to 100
+  // times with a sleep that doubles each time (HDF5 1.10 H5C__load_entry): a
+  // damaged file would block for hours (found by bench/fuzz). kSwmrReadAttempts
+  // still outwaits a live writer's metadata write by far (~2^k us in total).
+  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
+  check(H5Pset_metadata_read_attempts(fapl.get(), kSwmrReadAttempts), "H5Pset_metadata_read_attempts");
+  hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl.get());
   if (id < 0) id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   file = Handle(check(id, "cannot open the HDF5 file (damaged or truncated?)"), H5Fclose);
   const hid_t f = file.get();

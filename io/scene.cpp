@@ -201,13 +201,13 @@ std::vector<KeyDef> make_keys() {
     const std::string sec = section;
     const bool is_bulk = sec == "bulk";
     add(real_key_at(sec + ".diameter", "d_p", is_bulk ? "1" : "0.1", kPositive, "mean diameter",
-                    [member](Scene& s) -> double& { return (s.*member).diameter; }));
+                    [m = member](Scene& s) -> double& { return (s.*m).diameter; }));
     add(real_key_at(sec + ".polydispersity", "-", is_bulk ? "0.15" : "0", Range{0, 1, false, true},
                     "relative spread of diameters: half-width for uniform, standard deviation for gaussian",
-                    [member](Scene& s) -> double& { return (s.*member).polydispersity; }));
+                    [m = member](Scene& s) -> double& { return (s.*m).polydispersity; }));
     add(choice_key<SizeDistribution>(sec + ".distribution", SizeDistribution::kUniform, distributions,
                                      "diameter distribution (gaussian is truncated at +-2 sigma)",
-                                     [member](Scene& s) -> SizeDistribution& { return (s.*member).distribution; }));
+                                     [m = member](Scene& s) -> SizeDistribution& { return (s.*m).distribution; }));
   }
   add(real_key_at("bulk.density", "m_p/d_p^3", format_double(6 / M_PI), kPositive,
                   "bulk material density; 6/pi makes a d_p sphere weigh m_p",

@@ -9,6 +9,7 @@ add_library(powderflow_sim STATIC
   collision.cpp
   contact_law.cpp
   timestep.cpp
+  memory_estimate.cpp
 )
 add_library(powderflow::sim ALIAS powderflow_sim)
 target_link_libraries(powderflow_sim

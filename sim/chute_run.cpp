@@ -40,6 +40,14 @@ void report_startup(const Engine& e, const io::Scene& scene, const RunOptions& o
        << "), restitution within 1 % <= " << r.restitution_dt << " tau";
   if (scene.time_step > r.stable_dt) line << " -- WARNING: the time step is above the stable one";
   options.info(line.str());
+  // The square hole of a simple cubic bed has radius sqrt(2)/2 pitch - r_bed.
+  const double hole = std::sqrt(0.5) * scene.bed_spacing - 0.5 * scene.bed_diameter;
+  if (!scene.bed_backing_wall && scene.lubricant.count > 0 &&
+      0.5 * scene.lubricant.diameter * (1.0 - scene.lubricant.polydispersity) < hole) {
+    options.info("WARNING: bed.backing_wall is off and lubricant (r = " +
+                 std::to_string(0.5 * scene.lubricant.diameter) + ") fits through the bed's holes (radius " +
+                 std::to_string(hole) + "): it will fall out of the chute");
+  }
   std::ostringstream lists;
   lists << "neighbour list: Verlet skin " << kSkinFraction << " x smallest mobile diameter, "
         << e.neighbors().num_pairs() << " candidate pairs";
@@ -62,7 +70,7 @@ RunProgress progress_of(const Engine& e, bool settling, std::int64_t total, std:
   return p;
 }
 
-void maybe_checkpoint(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, bool last) {
+void maybe_checkpoint(const Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, bool last) {
   const auto frames = static_cast<std::int64_t>(writer.num_frames());
   if (last || (scene.flush_every > 0 && frames % scene.flush_every == 0)) {
     writer.write_checkpoint(engine.checkpoint());

@@ -122,7 +122,7 @@ Engine::Engine(const io::Scene& scene, const io::Frame& initial, bool compute_in
   if (compute_initial_forces) {
     rebuild();
     rebuild_pending_ = false;
-    compute_forces();
+    compute_forces(false);
     ke_start_ = kinetic_energy();
   }
 }
@@ -173,7 +173,9 @@ void Engine::step() {
   const auto n = static_cast<std::ptrdiff_t>(p_.size());
   const double h = 0.5 * dt_;
   const bool px = box_.periodic[0], py = box_.periodic[1], pz = box_.periodic[2];
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
+  // Half kick, drift and the rebuild test in one pass (one fork/join fewer).
+  int moved_beyond_skin = 0;
+#pragma omp parallel for schedule(static) reduction(max : moved_beyond_skin) if (n >= kParallelMinimum)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     if (p_.inv_mass[i] == 0.0) continue;
     const double im = h * p_.inv_mass[i], ii = h * p_.inv_inertia[i];
@@ -189,23 +191,13 @@ void Engine::step() {
     if (px) wrap(p_.x[i], box_.lo[0], box_.length(0));
     if (py) wrap(p_.y[i], box_.lo[1], box_.length(1));
     if (pz) wrap(p_.z[i], box_.lo[2], box_.length(2));
+    if (trigger_.moved_beyond(static_cast<std::size_t>(i), p_, box_, skin_)) moved_beyond_skin = 1;
   }
-  if (rebuild_pending_ || trigger_.due(p_, box_, skin_)) {
+  if (rebuild_pending_ || moved_beyond_skin) {
     rebuild();
     rebuild_pending_ = false;
   }
-  compute_forces();
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    if (p_.inv_mass[i] == 0.0) continue;
-    const double im = h * p_.inv_mass[i], ii = h * p_.inv_inertia[i];
-    p_.vx[i] += im * p_.fx[i];
-    p_.vy[i] += im * p_.fy[i];
-    p_.vz[i] += im * p_.fz[i];
-    p_.wx[i] += ii * p_.tx[i];
-    p_.wy[i] += ii * p_.ty[i];
-    p_.wz[i] += ii * p_.tz[i];
-  }
+  compute_forces(true);
   ++step_;
   steady_just_detected_ = false;
   if (step_ % scene_.check_every == 0) check_state();
@@ -303,7 +295,7 @@ void Engine::wall_contact(std::size_t i, int axis, double sign, double gap, Pair
   worst = std::max(worst, in.overlap / r);
 }
 
-void Engine::compute_forces() {
+void Engine::compute_forces(bool second_half_kick) {
   using io::NormalModel;
   using io::TangentialModel;
   const PairLaw& any = laws_[0][0];  // the models are scene-wide: dispatch once per pass
@@ -361,6 +353,15 @@ void Engine::compute_forces() {
     p_.tx[k] = tx;
     p_.ty[k] = ty;
     p_.tz[k] = tz;
+    if (second_half_kick) {  // here, not in a loop of its own: one fork/join fewer
+      const double im = 0.5 * dt_ * p_.inv_mass[k], ii = 0.5 * dt_ * p_.inv_inertia[k];
+      p_.vx[k] += im * fx;
+      p_.vy[k] += im * fy;
+      p_.vz[k] += im * fz;
+      p_.wx[k] += ii * tx;
+      p_.wy[k] += ii * ty;
+      p_.wz[k] += ii * tz;
+    }
   }
   if (worst > scene_.max_overlap) check_overlap(worst);
 }

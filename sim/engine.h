@@ -92,7 +92,8 @@ class Engine {
  private:
   Engine(const io::Scene& scene, const io::Frame& initial, bool compute_initial_forces);
   void rebuild();
-  void compute_forces();
+  // Forces and torques; with second_half_kick also v += dt/2 F/m, w += dt/2 T/I.
+  void compute_forces(bool second_half_kick);
   template <io::NormalModel kNormal, io::TangentialModel kTangential>
   double pair_pass();  // per-pair forces into the pair arrays; returns the worst overlap ratio
   void wall_contact(std::size_t i, int axis, double sign, double gap, PairShear& shear, std::size_t slot,

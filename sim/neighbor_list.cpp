@@ -226,16 +226,11 @@ void RebuildTrigger::reset(const Particles& p) {
 
 bool RebuildTrigger::due(const Particles& p, const io::Box& box, double skin) const {
   if (x0_.size() != p.size()) return true;
-  const double limit2 = 0.25 * skin * skin;
-  const double lx = box.length(0), ly = box.length(1), lz = box.length(2);
   const auto n = static_cast<std::ptrdiff_t>(p.size());
   int exceeded = 0;
 #pragma omp parallel for reduction(max : exceeded) schedule(static) if (n >= kParallelMinimum)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const double dx = minimum_image(p.x[i] - x0_[i], lx, box.periodic[0]);
-    const double dy = minimum_image(p.y[i] - y0_[i], ly, box.periodic[1]);
-    const double dz = minimum_image(p.z[i] - z0_[i], lz, box.periodic[2]);
-    if (dx * dx + dy * dy + dz * dz > limit2) exceeded = 1;
+    if (moved_beyond(static_cast<std::size_t>(i), p, box, skin)) exceeded = 1;
   }
   return exceeded != 0;
 }

@@ -40,15 +40,6 @@ NeighborList build_neighbor_list(const Particles& p, const io::Box& box, double 
 
 // Tracks displacements since the last build; a rebuild is due when any
 // particle has moved more than half the skin.
-class RebuildTrigger {
- public:
-  void reset(const Particles& p);
-  bool due(const Particles& p, const io::Box& box, double skin) const;
-
- private:
-  std::vector<double> x0_, y0_, z0_;
-};
-
 // Minimum-image component of a separation on one axis (|d| < length assumed).
 inline double minimum_image(double d, double length, bool periodic) {
   if (!periodic) return d;
@@ -56,5 +47,22 @@ inline double minimum_image(double d, double length, bool periodic) {
   if (d < -0.5 * length) return d + length;
   return d;
 }
+
+class RebuildTrigger {
+ public:
+  void reset(const Particles& p);
+  bool due(const Particles& p, const io::Box& box, double skin) const;
+  // The per-particle test behind due(), for loops that move particles anyway.
+  // Requires reset() on the same particle set.
+  bool moved_beyond(std::size_t i, const Particles& p, const io::Box& box, double skin) const {
+    const double dx = minimum_image(p.x[i] - x0_[i], box.length(0), box.periodic[0]);
+    const double dy = minimum_image(p.y[i] - y0_[i], box.length(1), box.periodic[1]);
+    const double dz = minimum_image(p.z[i] - z0_[i], box.length(2), box.periodic[2]);
+    return dx * dx + dy * dy + dz * dz > 0.25 * skin * skin;
+  }
+
+ private:
+  std::vector<double> x0_, y0_, z0_;
+};
 
 }  // namespace powderflow::sim

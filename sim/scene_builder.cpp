@@ -215,7 +215,7 @@ io::Frame build_chute(const io::Scene& scene, FillReport* report) {
       std::numbers::pi / 6.0 * scene.lubricant.diameter * scene.lubricant.diameter * scene.lubricant.diameter;
   double free_lubricant = static_cast<double>(lub_d.size());
   if (scene.lubricant_placement == io::LubricantPlacement::kAttached && !lub_d.empty()) {
-    // A random coating reaches ~30 % of the jammed monolayer quickly.
+    // Random attachment readily covers ~30 % of a host (4 (R/r)^2 discs cover it fully).
     const double per_host =
         0.3 * 4.0 * std::pow((0.5 * scene.bulk.diameter + 0.5 * l_max) / (0.5 * l_max), 2);
     free_lubricant = std::max(0.0, free_lubricant - per_host * static_cast<double>(bulk_d.size()));

@@ -118,6 +118,9 @@ XzRenderer::XzRenderer(RenderOptions options) : options_(options) {
   p.color_bar->GetLabelTextProperty()->ItalicOff();
   p.color_bar->GetLabelTextProperty()->BoldOff();
   p.color_bar->GetTitleTextProperty()->ItalicOff();
+  p.color_bar->UnconstrainedFontSizeOn();
+  p.color_bar->GetLabelTextProperty()->SetFontSize(std::max(10, options_.height / 50));
+  p.color_bar->GetTitleTextProperty()->SetFontSize(std::max(10, options_.height / 45));
   p.color_bar->SetBarRatio(0.3);
   p.color_bar->SetPosition(0.1, 0.1);
   p.color_bar->SetWidth(0.8);

@@ -179,6 +179,9 @@ void write_contacts_vtp(const io::Frame& frame, const std::vector<ContactPair>& 
   pair_type->SetName("pair_type");
   vtkNew<vtkUnsignedCharArray> periodic;
   periodic->SetName("periodic");
+  vtkNew<vtkDoubleArray> gap;
+  gap->SetName("gap");
+  bool any_gap = false;
 
   for (const auto& c : contacts) {
     const std::size_t i = lookup(c.id_i);
@@ -203,6 +206,8 @@ void write_contacts_vtp(const io::Frame& frame, const std::vector<ContactPair>& 
     const int sj = p.species[j];
     pair_type->InsertNextValue(std::min(si, sj) * num_species + std::max(si, sj));
     periodic->InsertNextValue(wrapped ? 1 : 0);
+    gap->InsertNextValue(c.gap);
+    any_gap = any_gap || !std::isnan(c.gap);
   }
 
   vtkNew<vtkPolyData> poly;
@@ -210,6 +215,7 @@ void write_contacts_vtp(const io::Frame& frame, const std::vector<ContactPair>& 
   poly->SetLines(lines);
   poly->GetCellData()->AddArray(pair_type);
   poly->GetCellData()->AddArray(periodic);
+  if (any_gap) poly->GetCellData()->AddArray(gap);
   vtkNew<vtkStringArray> type_names;
   type_names->SetName("pair_type_names");
   for (int a = 0; a < num_species; ++a) {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -38,14 +39,15 @@ void write_pvd(const std::vector<PvdEntry>& entries, const std::filesystem::path
 struct ContactPair {
   std::int64_t id_i = 0;
   std::int64_t id_j = 0;
+  double gap = std::numeric_limits<double>::quiet_NaN();  // D - r_i - r_j, d_p, if known
 };
 
 // Line cells from centre i to the image of j nearest to i, so contacts across
 // a periodic boundary are drawn to the image (whose point is then appended
 // after the particle centres). Cell arrays: pair_type (code
 // min(s_i,s_j) * S + max(s_i,s_j), S = frame.species_names.size(); names in field data
-// pair_type_names) and periodic (1 if drawn to an image). Throws if an id is
-// not in the frame.
+// pair_type_names), periodic (1 if drawn to an image) and, when any pair
+// has one, gap. Throws if an id is not in the frame.
 void write_contacts_vtp(const io::Frame& frame, const std::vector<ContactPair>& contacts,
                         const std::filesystem::path& path);
 

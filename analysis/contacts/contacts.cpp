@@ -52,8 +52,11 @@ class CellGrid {
   }
 
   // Calls f(j) for every particle j in cells overlapping [p - r, p + r]^3.
+  // Members are sorted by cell with x fastest, so a run of cells along x is
+  // one contiguous slice of members (two when it wraps around).
   template <typename F>
   void for_each_near(const std::array<double, 3>& p, double r, F&& f) const {
+    if (members_.empty()) return;
     std::array<std::array<int, 2>, 3> range;
     for (int a = 0; a < 3; ++a) {
       const auto k = static_cast<std::size_t>(a);
@@ -70,13 +73,19 @@ class CellGrid {
       }
       range[k] = {lo, hi};
     }
-    for (int ix = range[0][0]; ix <= range[0][1]; ++ix) {
-      const int cx = wrap(0, ix);
+    const int x_lo = wrap(0, range[0][0]), x_span = range[0][1] - range[0][0];
+    const int n_segments = x_lo + x_span < n_[0] ? 1 : 2;
+    const std::array<std::array<int, 2>, 2> segments = {
+        std::array<int, 2>{x_lo, std::min(x_lo + x_span, n_[0] - 1)}, std::array<int, 2>{0, x_lo + x_span - n_[0]}};
+    for (int iz = range[2][0]; iz <= range[2][1]; ++iz) {
+      const int cz = wrap(2, iz);
       for (int iy = range[1][0]; iy <= range[1][1]; ++iy) {
-        const int cy = wrap(1, iy);
-        for (int iz = range[2][0]; iz <= range[2][1]; ++iz) {
-          const auto c = static_cast<std::size_t>(flat(cx, cy, wrap(2, iz)));
-          for (auto m = start_[c]; m < start_[c + 1]; ++m) f(members_[static_cast<std::size_t>(m)]);
+        const auto row = static_cast<std::size_t>(flat(0, wrap(1, iy), cz));
+        for (int s = 0; s < n_segments; ++s) {
+          const auto end = start_[row + static_cast<std::size_t>(segments[static_cast<std::size_t>(s)][1]) + 1];
+          for (auto m = start_[row + static_cast<std::size_t>(segments[static_cast<std::size_t>(s)][0])]; m < end; ++m) {
+            f(members_[static_cast<std::size_t>(m)]);
+          }
         }
       }
     }
@@ -158,6 +167,8 @@ ContactResult compute_contacts(const io::Frame& frame, const ContactParams& para
   std::vector<char> is_large(static_cast<std::size_t>(n), 0);
   for (const auto i : large) is_large[static_cast<std::size_t>(i)] = 1;
 
+  const std::array<double, 3> length = {box.length(0), box.length(1), box.length(2)};
+  const std::array<double, 3> half = {0.5 * length[0], 0.5 * length[1], 0.5 * length[2]};
   constexpr std::int32_t kChunk = 512;
   const std::int32_t n_chunks = (n + kChunk - 1) / kChunk;
   std::vector<PairList> chunk_pairs(static_cast<std::size_t>(n_chunks));
@@ -171,9 +182,15 @@ ContactResult compute_contacts(const io::Frame& frame, const ContactParams& para
       const auto test = [&](std::int32_t j) {
         const auto uj = static_cast<std::size_t>(j);
         const double rj = p.radius[uj];
-        const double dx = minimum_image(pos[0][uj] - pi[0], box.length(0), box.periodic[0]);
-        const double dy = minimum_image(pos[1][uj] - pi[1], box.length(1), box.periodic[1]);
-        const double dz = minimum_image(pos[2][uj] - pi[2], box.length(2), box.periodic[2]);
+        // Wrapped coordinates differ by less than one box length.
+        const auto image = [&](int a, double d) {
+          const auto k = static_cast<std::size_t>(a);
+          if (!box.periodic[k]) return d;
+          return d > half[k] ? d - length[k] : (d < -half[k] ? d + length[k] : d);
+        };
+        const double dx = image(0, pos[0][uj] - pi[0]);
+        const double dy = image(1, pos[1][uj] - pi[1]);
+        const double dz = image(2, pos[2][uj] - pi[2]);
         const double cut = ri + rj + eps_max * std::min(ri, rj);
         const double d2 = dx * dx + dy * dy + dz * dz;
         if (d2 >= cut * cut) return;

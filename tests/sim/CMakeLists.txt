@@ -7,3 +7,4 @@ powderflow_add_test(scene_builder_test LABEL unit SOURCES scene_builder_test.cpp
 powderflow_add_test(sim_steady_state_test LABEL unit SOURCES steady_state_test.cpp LIBS powderflow::sim)
 powderflow_add_test(engine_test LABEL verification SOURCES engine_test.cpp LIBS powderflow::sim)
 powderflow_add_test(chute_run_test LABEL verification SOURCES chute_run_test.cpp LIBS powderflow::sim)
+powderflow_add_test(contact_history_test LABEL unit SOURCES contact_history_test.cpp LIBS powderflow::sim)

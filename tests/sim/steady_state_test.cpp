@@ -8,7 +8,7 @@
 namespace powderflow::sim {
 namespace {
 
-TEST(SteadyState, ConstantEnergyIsSteadyOnceAWindowIsCovered) {
+TEST(SteadyStateDetector, ConstantEnergyIsSteadyOnceAWindowIsCovered) {
   SteadyStateDetector d(1.0, 0.01);
   for (int k = 0; k < 10; ++k) EXPECT_FALSE(d.add(0.1 * k, 5.0)) << k;
   EXPECT_TRUE(d.add(1.0, 5.0));
@@ -17,7 +17,7 @@ TEST(SteadyState, ConstantEnergyIsSteadyOnceAWindowIsCovered) {
   EXPECT_FALSE(d.add(1.1, 5.0)) << "reported once";
 }
 
-TEST(SteadyState, GrowthThenPlateauStartsAtThePlateau) {
+TEST(SteadyStateDetector, GrowthThenPlateauStartsAtThePlateau) {
   SteadyStateDetector d(1.0, 0.01);
   std::optional<double> detected_at;
   for (int k = 0; k <= 400; ++k) {
@@ -33,7 +33,7 @@ TEST(SteadyState, GrowthThenPlateauStartsAtThePlateau) {
   EXPECT_NEAR(*d.start_time(), 1.985, 0.025);
 }
 
-TEST(SteadyState, FluctuationsBeyondTheBandAreNotSteady) {
+TEST(SteadyStateDetector, FluctuationsBeyondTheBandAreNotSteady) {
   SteadyStateDetector d(1.0, 0.01);
   for (int k = 0; k <= 300; ++k) {
     const double t = 0.01 * k;
@@ -41,7 +41,7 @@ TEST(SteadyState, FluctuationsBeyondTheBandAreNotSteady) {
   }
 }
 
-TEST(SteadyState, RestoredDetectorDecidesLikeTheOriginal) {
+TEST(SteadyStateDetector, RestoredDetectorDecidesLikeTheOriginal) {
   SteadyStateDetector a(1.0, 0.01);
   for (int k = 0; k < 150; ++k) a.add(0.01 * k, 1.0 + 0.01 * k);
   SteadyStateDetector b(1.0, 0.01);

@@ -95,6 +95,22 @@ TEST_F(ExportVtk, FrameRangeWithCoverageAndContacts) {
   EXPECT_TRUE(fs::exists(dir_ / "vtk" / "contacts.pvd"));
 }
 
+TEST_F(ExportVtk, ReadsTheDirectoryAnalyzeContactsWrites) {
+  // powderflow analyze --contacts: contacts/contacts_STEP.csv per instant;
+  // here only frame 2 (step 1000) was analysed.
+  fs::create_directories(dir_ / "analysis" / "contacts");
+  std::ofstream(dir_ / "analysis" / "contacts" / ("contacts_" + std::to_string(frames_[2].step) + ".csv"))
+      << "id_i,id_j,species_i,species_j,gap,overlap\n10,12,bulk,bulk,-0.001,1\n10,11,bulk,lubricant,0.01,0\n";
+  ASSERT_EQ(run((dir_ / "run.h5").string() + " --out " + (dir_ / "vtk").string() + " --contacts " +
+                (dir_ / "analysis" / "contacts").string() + " >/dev/null"),
+            0);
+  EXPECT_TRUE(fs::exists(dir_ / "vtk" / "particles_000004.vtp"));
+  EXPECT_FALSE(fs::exists(dir_ / "vtk" / "contacts_000001.vtp"));
+  auto contacts = read_vtp(dir_ / "vtk" / "contacts_000002.vtp");
+  ASSERT_EQ(contacts->GetNumberOfLines(), 1);  // the near miss is not a contact
+  EXPECT_EQ(contacts->GetCellData()->GetArray("gap")->GetTuple1(0), -0.001);
+}
+
 TEST_F(ExportVtk, XdmfSidecarNextToTheTrajectory) {
   ASSERT_EQ(run((dir_ / "run.h5").string() + " --xdmf"), 0);
   vtkNew<vtkXMLDataParser> parser;

@@ -102,7 +102,9 @@ TEST(XzRenderer, ImageHasTheAskedSizeAndColoursBySpeed) {
   EXPECT_LT(image.distance(centre, 160, {0, 0, 1}), kColourTolerance) << image.describe(centre, 160);
   // The colour bar: non-background pixels in the right-hand strip.
   int coloured = 0;
-  for (int j = 100; j < 380; j += 10) coloured += image.distance(300, j, kBackgroundWhite) > 0.1;
+  for (int i = static_cast<int>(320 * (1 - kColorBarFraction)); i < 320; ++i) {
+    for (int j = 100; j < 380; j += 10) coloured += image.distance(i, j, kBackgroundWhite) > 0.1;
+  }
   EXPECT_GT(coloured, 0);
   fs::remove(png);
 }

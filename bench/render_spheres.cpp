@@ -1,7 +1,7 @@
 // Render time of `powderflow render` at the paper's largest lubricant load:
 // N_r = 600 gives 120,000 spheres (200 bulk of radius ~0.5, 119,800
 // lubricant of radius 0.05) in a 5 x 5 x 10 d_p box, drawn at 1600x1200.
-// Usage: render_bench [OUT_DIR] (writes bench_render_K.png there).
+// Usage: bench_render_spheres [OUT_DIR] (writes bench_render_K.png there).
 #include <chrono>
 #include <filesystem>
 #include <iostream>

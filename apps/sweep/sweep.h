@@ -1,0 +1,77 @@
+// powderflow sweep: one scene, one key varied over a list of values, each case
+// run (or exported to LIGGGHTS), analysed and gathered into one report.
+//
+// Layout of a sweep folder:
+//   DIR/sweep.json                 the plan (scene, key, values, overrides)
+//   DIR/sweep.log                  one line per case and action (ran, continued, skipped)
+//   DIR/case_<key>=<value>/        scene.ini (resolved), run.h5 or in.scene + data.scene,
+//                                  analysis/ (powderflow analyze output), case.json
+//   DIR/report.html, DIR/report.md (+ DIR/figures/)
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "io/json.h"
+#include "io/scene.h"
+
+namespace powderflow::apps::sweep {
+
+struct Vary {
+  std::string key;                       // a scene key, e.g. lubricant.number_ratio
+  std::vector<std::string> value_texts;  // as given (they name the case folders)
+  std::vector<double> values;
+};
+
+// Parses "section.key=v1,v2,...". Throws std::runtime_error naming the key or
+// the item for an unknown key, an empty or non-numeric item, or a repeated value.
+Vary parse_vary(const std::string& text);
+
+struct Plan {
+  std::string scene_path;
+  Vary vary;
+  std::vector<std::string> overrides;  // --set, applied to every case
+  std::filesystem::path out;
+};
+
+struct Case {
+  std::string value_text;
+  double value = 0;
+  std::filesystem::path dir;
+  io::Scene scene;
+};
+
+// Reads (and so validates) every case's scene.
+std::vector<Case> make_cases(const Plan& plan);
+
+// DIR/sweep.json: written by a new sweep, read back by --ingest. Refuses a
+// folder holding a different plan (another scene, key, values or overrides).
+void write_plan(const Plan& plan);
+Plan read_plan(const std::filesystem::path& out);
+
+// Appends "UTC-time case: message" to DIR/sweep.log and echoes it to stderr.
+void log_line(const std::filesystem::path& out, const std::string& message);
+
+// Runs (or continues from its checkpoint, or skips when finished) every case
+// and analyses it. threads: OpenMP threads.
+void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads);
+
+// --liggghts: each case settled in our engine and exported as a LIGGGHTS deck
+// (case/in.scene + data.scene), plus DIR/slurm_array.sh and DIR/run_all.sh.
+void export_liggghts_cases(const Plan& plan, const std::vector<Case>& cases);
+
+// --ingest: analyses each case's LIGGGHTS dumps (case/dump.scene).
+void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases);
+
+// The case's analysis summary and how its averaging window was chosen
+// (case.json), for the report. Throws if the case has not been analysed.
+struct CaseResult {
+  const Case* c = nullptr;
+  io::Json summary;    // analysis/summary.json
+  io::Json case_info;  // case.json
+  bool steady = false;  // false: averaged over the last half of the run
+};
+CaseResult load_result(const Case& c);
+
+}  // namespace powderflow::apps::sweep

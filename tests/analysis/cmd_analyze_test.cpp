@@ -1,0 +1,171 @@
+// End-to-end: `powderflow analyze` on LIGGGHTS dumps with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "io/h5md_writer.h"
+#include "io/json.h"
+#include "io/scene.h"
+
+namespace powderflow {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = std::numbers::pi;
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("powderflow_analyze_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+int analyze(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(POWDERFLOW_BINARY) + " analyze " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+io::Json summary(const fs::path& dir) { return io::Json::parse(read_text(dir / "summary.json"), "summary.json"); }
+
+double at(const io::Json& j, std::initializer_list<const char*> path) {
+  const io::Json* v = &j;
+  for (const char* key : path) {
+    v = v->find(key);
+    if (v == nullptr) throw std::runtime_error(std::string("summary has no ") + key);
+  }
+  return v->as_number();
+}
+
+// 60 frames of a 4 x 4 x 3 simple-cubic lattice (radius 0.5005, pitch 1):
+// frames 0-9 move at v_x = 2, frames 10-59 at v_x = 1 (steady from t = 0.1).
+// The last frame is cut short.
+fs::path write_lattice_dump(const fs::path& dir) {
+  std::ostringstream out;
+  out.precision(17);
+  for (int k = 0; k < 60; ++k) {
+    out << "ITEM: TIMESTEP\n" << 1000 * k << "\nITEM: NUMBER OF ATOMS\n48\nITEM: BOX BOUNDS pp pp ff\n0 4\n0 4\n0 3\n"
+        << "ITEM: ATOMS id type x y z vx vy vz radius\n";
+    int id = 1;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        for (int l = 0; l < 3; ++l) {
+          out << id++ << " 1 " << i + 0.5 << " " << j + 0.5 << " " << l + 0.5 << " " << (k < 10 ? 2.0 : 1.0)
+              << " 0 0 0.5005\n";
+        }
+  }
+  out << "ITEM: TIMESTEP\n60000\nITEM: NUMBER OF ATOMS\n48\n";
+  const auto path = dir / "lattice.dump";
+  std::ofstream(path) << out.str();
+  return path;
+}
+
+TEST(AnalyzeCommand, SteadyWindowContactsAndFlowRateOfALattice) {
+  const auto dir = scratch("lattice");
+  const auto dump = write_lattice_dump(dir);
+  const auto out = dir / "out";
+  ASSERT_EQ(analyze(dump.string() + " --out " + out.string() + " --steady-window 0.2 --instants 11 --species-map 1=bulk",
+                    dir / "log"),
+            0)
+      << read_text(dir / "log");
+  EXPECT_NE(read_text(dir / "log").find("that frame is dropped"), std::string::npos) << read_text(dir / "log");
+  const auto s = summary(out);
+  EXPECT_EQ(at(s, {"frames_total"}), 60);
+  EXPECT_EQ(at(s, {"instants"}), 11);
+  EXPECT_NEAR(at(s, {"window", "from_time"}), 0.1, 1e-12);  // step 10000 * dt 1e-5
+  EXPECT_NEAR(at(s, {"first_instant_time"}), 0.1, 1e-12);
+  EXPECT_NEAR(at(s, {"last_instant_time"}), 0.59, 1e-12);
+  // 2 * 48 in-layer (periodic) + 2 * 16 between the three layers.
+  EXPECT_EQ(at(s, {"contacts", "n_pp", "mean"}), 128);
+  EXPECT_EQ(at(s, {"contacts", "n_pp", "std_error"}), 0);
+  EXPECT_EQ(at(s, {"coordination_mean", "bulk", "bulk", "mean"}), 2.0 * 128 / 48);
+  // Q = sum V v_x / L_x for v_x = 1 in the steady window.
+  const double q = 48 * 4.0 / 3 * kPi * std::pow(0.5005, 3) / 4;
+  EXPECT_NEAR(at(s, {"flow", "flow_rate_bulk", "mean"}), q, 1e-12 * q);
+  // Kinetic energy, masses from density 6/pi: 48 * 0.5 * m * 1.
+  EXPECT_NEAR(at(s, {"kinetic_energy", "translational", "mean"}), 24 * std::pow(0.5005 / 0.5, 3), 1e-9);
+
+  // Against itself as reference: Q / Q0 = 1.
+  const auto again = dir / "again";
+  ASSERT_EQ(analyze(dump.string() + " --out " + again.string() + " --all --reference " + out.string(), dir / "log2"), 0)
+      << read_text(dir / "log2");
+  const auto r = summary(again);
+  // --all also averages the 10 fast frames: Q = q (10 * 2 + 50 * 1) / 60.
+  EXPECT_NEAR(at(r, {"flow", "flow_rate_bulk", "mean"}), q * 70 / 60, 1e-12 * q);
+  EXPECT_NEAR(at(r, {"flow_rate_ratio", "mean"}), 70.0 / 60, 1e-12);
+}
+
+TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
+  const auto dir = scratch("h5md");
+  io::Frame f;
+  f.box.lo = {0, 0, 0};
+  f.box.hi = {4, 4, 3};
+  f.box.periodic = {true, true, false};
+  f.has_angular_velocity = false;
+  auto& p = f.particles;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int l = 0; l < 3; ++l) {
+        const std::size_t k = p.size();
+        p.resize(k + 1);
+        p.id[k] = static_cast<std::int64_t>(k);
+        p.species[k] = io::kBulk;
+        p.radius[k] = 0.5005;
+        p.mass[k] = 1.0;
+        p.x[k] = i + 0.5;
+        p.y[k] = j + 0.5;
+        p.z[k] = l + 0.5;
+        p.vx[k] = 0.5;
+      }
+  const auto path = dir / "run.h5";
+  {
+    io::H5mdWriter writer(path.string(), io::Scene{}, f, {});
+    for (int k = 0; k < 30; ++k) {
+      f.step = 1000 * k;
+      f.time = 0.01 * k;
+      writer.append(f);
+    }
+    writer.set_steady_state_time(0.25);
+    writer.close();
+  }
+  const auto out = dir / "out";
+  ASSERT_EQ(analyze(path.string() + " --out " + out.string(), dir / "log"), 0) << read_text(dir / "log");
+  const auto s = summary(out);
+  EXPECT_EQ(s.find("format")->as_string(), "h5md");
+  EXPECT_EQ(s.find("window")->find("source")->as_string(), "recorded steady-state time");
+  EXPECT_NEAR(at(s, {"window", "from_time"}), 0.25, 1e-12);
+  EXPECT_EQ(at(s, {"instants"}), 5);
+  EXPECT_EQ(at(s, {"contacts", "n_pp", "mean"}), 128);
+  const double q = 48 * 4.0 / 3 * kPi * std::pow(0.5005, 3) * 0.5 / 4;
+  EXPECT_NEAR(at(s, {"flow", "flow_rate_bulk", "mean"}), q, 1e-12 * q);
+}
+
+TEST(AnalyzeCommand, RealLiggghtsDumpAndErrors) {
+  const auto dir = scratch("errors");
+  const std::string data = std::string(POWDERFLOW_SOURCE_DIR) + "/tests/data/liggghts/dump.tiny.gz";
+  ASSERT_EQ(analyze(data + " --out " + (dir / "tiny").string() + " --all --dt 1e-4 --contacts", dir / "log"), 0)
+      << read_text(dir / "log");
+  const auto s = summary(dir / "tiny");
+  EXPECT_EQ(at(s, {"frames_total"}), 4);
+  EXPECT_TRUE(fs::exists(dir / "tiny" / "contacts" / "contacts_300.csv"));
+  // Steady state cannot be found in 0.03 tau with a 5 tau window: a clear error.
+  EXPECT_EQ(analyze(data + " --out " + (dir / "none").string() + " --dt 1e-4", dir / "log2"), 1);
+  EXPECT_NE(read_text(dir / "log2").find("no steady state"), std::string::npos) << read_text(dir / "log2");
+  EXPECT_EQ(analyze("/nonexistent.dump --out " + (dir / "x").string(), dir / "log3"), 1);
+  EXPECT_NE(read_text(dir / "log3").find("/nonexistent.dump"), std::string::npos) << read_text(dir / "log3");
+}
+
+}  // namespace
+}  // namespace powderflow
