@@ -1,0 +1,178 @@
+// Speed against accuracy, chute part: from one settled state, the flow is run
+// with increasing time steps (and, separately, softer particles: Young's
+// modulus and cohesion scaled together) and each run's wall time per simulated
+// tau, mean bulk flow rate <Q_p> and mean bulk-lubricant contact count <n_pl>
+// are compared with the smallest step's. Runs that blow up stop with the
+// engine's stability error and are marked unstable.
+//   bench_dt_study_chute SCENE.ini OUT_DIR FLOW_TAU [key=value ...]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "analysis/averaging/block_average.h"
+#include "analysis/contacts/contacts.h"
+#include "analysis/flow/flow.h"
+#include "analysis/packing/packing.h"
+#include "analysis/profiles/profiles.h"
+#include "io/scene.h"
+#include "sim/engine.h"
+#include "sim/scene_builder.h"
+#include "viz/chart.h"
+
+namespace pf = powderflow;
+
+namespace {
+
+struct Sample {
+  double flow_rate, n_pl;
+};
+
+struct Outcome {
+  bool unstable = false;
+  std::string error;
+  double wall_per_tau = NAN;
+  double q = NAN, q_err = NAN, n_pl = NAN, n_pl_err = NAN;
+};
+
+Sample measure(const pf::io::Frame& frame) {
+  const double base = pf::analysis::bed_top(frame);
+  double z_top = base;
+  for (std::size_t i = 0; i < frame.particles.size(); ++i) z_top = std::max(z_top, frame.particles.z[i] + 1.0);
+  const auto grid = pf::analysis::make_slab_grid(base - 1.0, z_top, 0.1);
+  const auto packing = pf::analysis::compute_packing(frame, grid);
+  const auto velocity = pf::analysis::compute_velocity_profile(frame, grid);
+  const auto flow = pf::analysis::compute_flow(packing, velocity, base, frame.box.length(1), {});
+  pf::analysis::ContactParams cp;
+  cp.gap_tolerances = {0.0};
+  const auto contacts = pf::analysis::compute_contacts(frame, cp);
+  return {flow.flow_rate, static_cast<double>(contacts.n(pf::io::kBulk, pf::io::kLubricant))};
+}
+
+Outcome run_flow(const pf::io::Scene& scene, const pf::io::Frame& start, double flow_tau) {
+  Outcome out;
+  try {
+    pf::sim::Engine engine(scene, start);
+    engine.start_flow();
+    const long steps = std::lround(flow_tau / scene.time_step);
+    const long sample_every = std::max(1L, std::lround(0.02 / scene.time_step));
+    pf::analysis::BlockAverager q, n;
+    const auto t0 = std::chrono::steady_clock::now();
+    double analysis_seconds = 0;
+    for (long s = 1; s <= steps; ++s) {
+      engine.step();
+      if (s % sample_every == 0 && s > steps / 2) {  // second half: past the restart transient
+        const auto a0 = std::chrono::steady_clock::now();
+        const Sample smp = measure(engine.frame());
+        analysis_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - a0).count();
+        q.add(smp.flow_rate);
+        n.add(smp.n_pl);
+      }
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.wall_per_tau = (wall - analysis_seconds) / flow_tau;
+    const auto bq = q.estimate();
+    const auto bn = n.estimate();
+    out.q = bq.mean;
+    out.q_err = bq.std_error;
+    out.n_pl = bn.mean;
+    out.n_pl_err = bn.std_error;
+  } catch (const pf::sim::StabilityError& e) {
+    out.unstable = true;
+    out.error = e.what();
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 4) {
+    std::cerr << "usage: bench_dt_study_chute SCENE.ini OUT_DIR FLOW_TAU [key=value ...]\n";
+    return 2;
+  }
+  const std::filesystem::path out_dir = argv[2];
+  const double flow_tau = std::stod(argv[3]);
+  std::filesystem::create_directories(out_dir);
+  const std::vector<std::string> base_overrides(argv + 4, argv + argc);
+  const pf::io::Scene base = pf::io::read_scene(argv[1], base_overrides);
+  std::ofstream csv(out_dir / "dt_chute.csv");
+  csv << "stiffness_scale,youngs_modulus,dt,wall_s_per_tau,flow_rate,flow_rate_err,n_pl,n_pl_err,status\n";
+  std::map<double, std::vector<std::pair<double, Outcome>>> results;
+
+  for (double scale : {1.0, 0.1, 0.01}) {
+    std::vector<std::string> overrides = base_overrides;
+    overrides.push_back("contact.youngs_modulus=" + std::to_string(base.youngs_modulus * scale));
+    for (const char* pair : {"bulk-lubricant", "lubricant-bed"}) {
+      overrides.push_back(std::string("cohesion.") + pair + "=" +
+                          std::to_string(base.pair[pf::io::kBulk][pf::io::kLubricant].cohesion * scale));
+    }
+    // Settle once per stiffness, at the engine's stable step estimate for it.
+    pf::io::Scene settle_scene = pf::io::read_scene(argv[1], overrides);
+    const pf::io::Frame built = pf::sim::build_chute(settle_scene);
+    double stable_dt;
+    {
+      pf::sim::Engine probe(settle_scene, built);
+      stable_dt = probe.timestep_report().stable_dt;
+    }
+    auto o = overrides;
+    o.push_back("run.time_step=" + std::to_string(stable_dt));
+    settle_scene = pf::io::read_scene(argv[1], o);
+    pf::sim::Engine settler(settle_scene, built);
+    settler.set_side_walls(true);
+    const long settle_steps = std::lround(settle_scene.settle_time / stable_dt);
+    for (long s = 0; s < settle_steps; ++s) settler.step();
+    settler.start_flow();
+    const pf::io::Frame start = settler.frame();
+    std::cerr << "scale " << scale << ": settled " << settle_steps << " steps at dt " << stable_dt << "\n";
+
+    for (double dt = 1e-5 * std::pow(scale, -0.4); dt < 0.05; dt *= 2) {
+      auto od = overrides;
+      od.push_back("run.time_step=" + std::to_string(dt));
+      const pf::io::Scene scene = pf::io::read_scene(argv[1], od);
+      const Outcome r = run_flow(scene, start, flow_tau);
+      results[scale].push_back({dt, r});
+      char row[320];
+      std::snprintf(row, sizeof row, "%g,%g,%g,%.4g,%.5g,%.3g,%.5g,%.3g,%s\n", scale, scene.youngs_modulus, dt,
+                    r.wall_per_tau, r.q, r.q_err, r.n_pl, r.n_pl_err, r.unstable ? "unstable" : "ok");
+      csv << row << std::flush;
+      std::cout << row << std::flush;
+      if (r.unstable) break;
+    }
+  }
+
+  // (a) wall time per tau and (c) deviations from the smallest step, per stiffness.
+  pf::viz::Chart cost{.title = "Wall time per simulated tau", .x_label = "log10 time step (tau)",
+                      .y_label = "log10 wall seconds per tau"};
+  pf::viz::Chart dev{.title = "Deviation from the smallest step (error bars: block standard error)",
+                     .x_label = "log10 time step (tau)", .y_label = "relative deviation"};
+  for (const auto& [scale, runs] : results) {
+    char label[64];
+    std::snprintf(label, sizeof label, "Y x %g", scale);
+    pf::viz::Series c{.label = label}, dq{.label = std::string(label) + " Q_p"},
+        dn{.label = std::string(label) + " n_pl"};
+    const Outcome& ref = runs.front().second;
+    for (const auto& [dt, r] : runs) {
+      if (r.unstable) continue;
+      c.x.push_back(std::log10(dt));
+      c.y.push_back(std::log10(r.wall_per_tau));
+      dq.x.push_back(std::log10(dt));
+      dq.y.push_back(r.q / ref.q - 1);
+      dq.yerr.push_back(std::hypot(r.q_err / ref.q, ref.q_err / ref.q));
+      dn.x.push_back(std::log10(dt));
+      dn.y.push_back(r.n_pl / ref.n_pl - 1);
+      dn.yerr.push_back(std::hypot(r.n_pl_err / ref.n_pl, ref.n_pl_err / ref.n_pl));
+    }
+    cost.series.push_back(c);
+    dev.series.push_back(dq);
+    if (ref.n_pl > 0) dev.series.push_back(dn);
+  }
+  pf::viz::write_chart_png(cost, out_dir / "dt_chute_cost.png");
+  pf::viz::write_chart_png(dev, out_dir / "dt_chute_deviation.png");
+  return 0;
+}
