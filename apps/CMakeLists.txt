@@ -7,7 +7,11 @@ add_executable(powderflow
   cmd_info.cpp
   cmd_render.cpp
   cmd_run.cpp
+  cmd_sweep.cpp
   frame_selection.cpp
+  initial_state.cpp
+  sweep/report.cpp
+  sweep/sweep.cpp
 )
 target_link_libraries(powderflow PRIVATE powderflow::io)
 # viz renders through VTK; its autoinit is set on powderflow_viz (viz/CMakeLists.txt).

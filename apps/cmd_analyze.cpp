@@ -5,8 +5,8 @@
 // Two streaming passes: the first reads every frame for the kinetic-energy
 // series (steady-state detection) and the height range; the second analyses
 // the chosen instants. Memory holds one frame plus per-bin accumulators.
-#include <boost/program_options.hpp>
 #include <algorithm>
+#include <boost/program_options.hpp>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -47,9 +47,9 @@ constexpr const char* kSpeciesLetter[io::kNumSpecies] = {"p", "l", "b"};  // bul
 std::string pair_key(int a, int b) {
   return std::string(kSpeciesLetter[std::min(a, b)]) + kSpeciesLetter[std::max(a, b)];
 }
-const std::vector<std::pair<int, int>> kPairs = {{io::kBulk, io::kBulk},     {io::kBulk, io::kLubricant},
-                                                 {io::kLubricant, io::kLubricant}, {io::kBulk, io::kBed},
-                                                 {io::kLubricant, io::kBed}, {io::kBed, io::kBed}};
+const std::vector<std::pair<int, int>> kPairs = {
+    {io::kBulk, io::kBulk}, {io::kBulk, io::kLubricant}, {io::kLubricant, io::kLubricant},
+    {io::kBulk, io::kBed},  {io::kLubricant, io::kBed},  {io::kBed, io::kBed}};
 
 std::string eps_text(double eps) {
   std::ostringstream s;
@@ -74,7 +74,8 @@ class Trajectory {
     std::size_t n_hdf5 = 0;
     for (const auto& p : paths) n_hdf5 += is_hdf5(p);
     if (n_hdf5 > 0) {
-      if (paths.size() != 1) throw std::runtime_error("give one H5MD trajectory, or LIGGGHTS dump files only");
+      if (paths.size() != 1)
+        throw std::runtime_error("give one H5MD trajectory, or LIGGGHTS dump files only");
       h5md_ = std::make_unique<io::H5mdReader>(paths[0]);
       format_ = "h5md";
       return;
@@ -110,8 +111,8 @@ class Trajectory {
       io::LiggghtsDumpReader reader(path, dump_options_);
       while (reader.next(frame)) {
         if (index > 0 && frame.step <= last_step) {
-          warn(path + ": timestep " + std::to_string(frame.step) + " does not follow " + std::to_string(last_step) +
-               "; frame skipped");
+          warn(path + ": timestep " + std::to_string(frame.step) + " does not follow " +
+               std::to_string(last_step) + "; frame skipped");
           continue;
         }
         last_step = frame.step;
@@ -223,7 +224,8 @@ std::vector<double> parse_list(const std::string& text, const std::string& optio
       out.push_back(std::stod(item, &used));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw std::runtime_error("--" + option + ": '" + item + "' is not a number (expected e.g. 0,1e-4,1e-3,1e-2)");
+      throw std::runtime_error("--" + option + ": '" + item +
+                               "' is not a number (expected e.g. 0,1e-4,1e-3,1e-2)");
     }
   }
   return out;
@@ -240,7 +242,8 @@ std::pair<double, double> reference_flow_rate(const std::string& path_text) {
   const io::Json* q = doc.find("flow");
   q = q ? q->find("flow_rate_bulk") : nullptr;
   if (!q || !q->find("mean") || !q->find("mean")->is_number()) {
-    throw std::runtime_error(path.string() + ": no flow.flow_rate_bulk.mean (not a powderflow analyze summary?)");
+    throw std::runtime_error(path.string() +
+                             ": no flow.flow_rate_bulk.mean (not a powderflow analyze summary?)");
   }
   const io::Json* se = q->find("std_error");
   return {q->find("mean")->as_number(), se && se->is_number() ? se->as_number() : std::nan("")};
@@ -287,21 +290,23 @@ int run(const Settings& s) {
     const auto steady = analysis::detect_steady_state(times, translational, s.steady);
     if (!steady.found) {
       std::ostringstream msg;
-      msg << "no steady state: the translational kinetic energy never stays within " << 100 * s.steady.tolerance
-          << " % of its mean over " << s.steady.window << " tau (frames at t = " << times.front() << " .. "
-          << times.back() << " tau). Pass --from T or --all, or change --steady-window/--steady-tolerance";
+      msg << "no steady state: the translational kinetic energy never stays within "
+          << 100 * s.steady.tolerance << " % of its mean over " << s.steady.window
+          << " tau (frames at t = " << times.front() << " .. " << times.back()
+          << " tau). Pass --from T or --all, or change --steady-window/--steady-tolerance";
       throw std::runtime_error(msg.str());
     }
     window["source"] = "detected (kinetic energy)";
     first = steady.first;
   }
-  if (first >= times.size()) throw std::runtime_error("the averaging window holds no frame (--from beyond the end?)");
+  if (first >= times.size())
+    throw std::runtime_error("the averaging window holds no frame (--from beyond the end?)");
   const auto instants = analysis::select_instants(first, times.size() - first, s.instants);
   std::vector<char> wanted(times.size(), 0);
   for (const auto k : instants) wanted[k] = 1;
-  const double interval =
-      instants.size() > 1 ? (times[instants.back()] - times[instants.front()]) / static_cast<double>(instants.size() - 1)
-                          : 0.0;
+  const double interval = instants.size() > 1 ? (times[instants.back()] - times[instants.front()]) /
+                                                    static_cast<double>(instants.size() - 1)
+                                              : 0.0;
   window["from_time"] = times[first];
   window["to_time"] = times.back();
   window["frames_in_window"] = times.size() - first;
@@ -312,17 +317,24 @@ int run(const Settings& s) {
     auto csv = open_csv(out / "kinetic_energy.csv");
     csv << "frame,step,time,ke_translational,ke_rotational,in_window,analyzed\n";
     for (std::size_t k = 0; k < times.size(); ++k) {
-      csv << k << "," << steps[k] << "," << times[k] << "," << ke[k].translational << "," << ke[k].rotational << ","
-          << (k >= first) << "," << static_cast<int>(wanted[k]) << "\n";
+      csv << k << "," << steps[k] << "," << times[k] << "," << ke[k].translational << "," << ke[k].rotational
+          << "," << (k >= first) << "," << static_cast<int>(wanted[k]) << "\n";
     }
   }
 
   const double grid_lo = s.z_min.value_or(std::floor(z_lo / s.bin_width) * s.bin_width);
   const double grid_hi = s.z_max.value_or(std::ceil(z_hi / s.bin_width) * s.bin_width);
+  if ((grid_hi - grid_lo) / s.bin_width > 1e6) {
+    std::ostringstream msg;
+    msg << "profile range " << grid_lo << " .. " << grid_hi << " d_p needs over a million bins of "
+        << s.bin_width << " (a particle far from the layer?): set --zmin/--zmax or --bin-width";
+    throw std::runtime_error(msg.str());
+  }
   const auto grid = analysis::make_slab_grid(grid_lo, grid_hi, s.bin_width);
   const auto n_bins = static_cast<std::size_t>(grid.n_bins);
-  const std::vector<std::string> profile_columns = {"phi_bulk",     "phi_lubricant", "phi_bed",     "phi_mobile",
-                                                    "vx_bulk",      "T_bulk",        "vx_lubricant", "T_lubricant"};
+  const std::vector<std::string> profile_columns = {"phi_bulk",     "phi_lubricant", "phi_bed",
+                                                    "phi_mobile",   "vx_bulk",       "T_bulk",
+                                                    "vx_lubricant", "T_lubricant"};
   std::vector<std::vector<BlockAverager>> profile(profile_columns.size(), std::vector<BlockAverager>(n_bins));
 
   // Pass 2: the instants.
@@ -354,7 +366,8 @@ int run(const Settings& s) {
         const auto coverage = analysis::compute_coverage(f, contacts, s.coverage);
         const auto packing = analysis::compute_packing(f, grid);
         const auto velocity = analysis::compute_velocity_profile(f, grid);
-        const auto flow = analysis::compute_flow(packing, velocity, analysis::bed_top(f), f.box.length(1), s.flow);
+        const auto flow =
+            analysis::compute_flow(packing, velocity, analysis::bed_top(f), f.box.length(1), s.flow);
 
         acc.add("ke_translational", ke[k].translational);
         acc.add("ke_rotational", ke[k].rotational);
@@ -366,7 +379,8 @@ int run(const Settings& s) {
         for (std::size_t e = 0; e < s.contacts.gap_tolerances.size(); ++e) {
           for (const auto& [a, b] : kPairs) {
             const auto n = contacts.count_within[e][static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
-            acc.add("n_" + pair_key(a, b) + "_gap_lt_" + eps_text(s.contacts.gap_tolerances[e]), static_cast<double>(n));
+            acc.add("n_" + pair_key(a, b) + "_gap_lt_" + eps_text(s.contacts.gap_tolerances[e]),
+                    static_cast<double>(n));
             contacts_csv << "," << n;
           }
         }
@@ -389,12 +403,14 @@ int run(const Settings& s) {
           sum[static_cast<std::size_t>(sp)][io::kNumSpecies] += all;
           dist[{sp, io::kNumSpecies, all}] += 1;
         }
-        for (auto& [key, v] : dist) v /= static_cast<double>(count[static_cast<std::size_t>(std::get<0>(key))]);
+        for (auto& [key, v] : dist)
+          v /= static_cast<double>(count[static_cast<std::size_t>(std::get<0>(key))]);
         acc.add_distribution(dist);
         for (int sp = 0; sp < io::kNumSpecies; ++sp) {
           if (count[static_cast<std::size_t>(sp)] == 0) continue;
           for (int q = 0; q <= io::kNumSpecies; ++q) {
-            const std::string partner = q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
+            const std::string partner =
+                q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
             acc.add("z_" + io::kSpeciesNames[static_cast<std::size_t>(sp)] + "_" + partner,
                     sum[static_cast<std::size_t>(sp)][static_cast<std::size_t>(q)] /
                         static_cast<double>(count[static_cast<std::size_t>(sp)]));
@@ -408,9 +424,9 @@ int run(const Settings& s) {
         acc.add("free_lubricant", static_cast<double>(coverage.free_lubricant));
         fallbacks += coverage.fallbacks;
         for (std::size_t b = 0; b < histogram.size(); ++b) histogram[b].add(coverage.histogram[b]);
-        coverage_csv << f.time << "," << coverage.mean << "," << coverage.std << "," << coverage.fraction_above_half
-                     << "," << coverage.fraction_above_90 << "," << coverage.free_lubricant << ","
-                     << coverage.fallbacks << "\n";
+        coverage_csv << f.time << "," << coverage.mean << "," << coverage.std << ","
+                     << coverage.fraction_above_half << "," << coverage.fraction_above_90 << ","
+                     << coverage.free_lubricant << "," << coverage.fallbacks << "\n";
         for (std::size_t m = 0; m < coverage.particle.size(); ++m) {
           particles_csv << f.time << "," << p.id[static_cast<std::size_t>(coverage.particle[m])] << ","
                         << coverage.coverage[m] << "," << coverage.n_caps[m] << "\n";
@@ -423,13 +439,21 @@ int run(const Settings& s) {
         acc.add("base", flow.base);
         acc.add("phi_reference", flow.phi_reference);
         acc.add("surface_velocity", flow.surface_velocity);
-        flow_csv << f.time << "," << flow.flow_rate << "," << flow.thickness << "," << flow.free_surface << ","
-                 << flow.layer_bottom << "," << flow.base << "," << flow.phi_reference << ","
+        double bulk_mass = 0, bulk_momentum = 0;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          if (p.species[i] != io::kBulk) continue;
+          bulk_mass += p.mass[i];
+          bulk_momentum += p.mass[i] * p.vx[i];
+        }
+        if (bulk_mass > 0) acc.add("mean_velocity_bulk", bulk_momentum / bulk_mass);
+        flow_csv << f.time << "," << flow.flow_rate << "," << flow.thickness << "," << flow.free_surface
+                 << "," << flow.layer_bottom << "," << flow.base << "," << flow.phi_reference << ","
                  << flow.surface_velocity << "\n";
 
         const std::vector<const std::vector<double>*> columns = {
-            &packing.phi[io::kBulk],   &packing.phi[io::kLubricant],         &packing.phi[io::kBed],
-            &packing.phi_mobile,       &velocity.vx[io::kBulk],              &velocity.temperature[io::kBulk],
+            &packing.phi[io::kBulk],      &packing.phi[io::kLubricant],
+            &packing.phi[io::kBed],       &packing.phi_mobile,
+            &velocity.vx[io::kBulk],      &velocity.temperature[io::kBulk],
             &velocity.vx[io::kLubricant], &velocity.temperature[io::kLubricant]};
         for (std::size_t c = 0; c < columns.size(); ++c) {
           for (std::size_t b = 0; b < n_bins; ++b) {
@@ -444,8 +468,9 @@ int run(const Settings& s) {
           const auto& pl = contacts.pairs;
           for (std::size_t m = 0; m < pl.size(); ++m) {
             const auto i = static_cast<std::size_t>(pl.i[m]), j = static_cast<std::size_t>(pl.j[m]);
-            pairs_csv << p.id[i] << "," << p.id[j] << "," << io::kSpeciesNames[static_cast<std::size_t>(p.species[i])]
-                      << "," << io::kSpeciesNames[static_cast<std::size_t>(p.species[j])] << "," << pl.gap[m] << ","
+            pairs_csv << p.id[i] << "," << p.id[j] << ","
+                      << io::kSpeciesNames[static_cast<std::size_t>(p.species[i])] << ","
+                      << io::kSpeciesNames[static_cast<std::size_t>(p.species[j])] << "," << pl.gap[m] << ","
                       << (pl.gap[m] < 0) << "\n";
           }
         }
@@ -479,8 +504,8 @@ int run(const Settings& s) {
     csv << "coverage_lo,coverage_hi,fraction,fraction_err\n";
     for (std::size_t b = 0; b < histogram.size(); ++b) {
       const auto e = histogram[b].estimate();
-      csv << static_cast<double>(b) / histogram.size() << "," << static_cast<double>(b + 1) / histogram.size() << ","
-          << e.mean << "," << e.std_error << "\n";
+      csv << static_cast<double>(b) / histogram.size() << "," << static_cast<double>(b + 1) / histogram.size()
+          << "," << e.mean << "," << e.std_error << "\n";
     }
   }
   {
@@ -490,8 +515,8 @@ int run(const Settings& s) {
       const auto [sp, q, z] = key;
       const auto e = avg.estimate();
       csv << io::kSpeciesNames[static_cast<std::size_t>(sp)] << ","
-          << (q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : std::string("all")) << "," << z
-          << "," << e.mean << "," << e.std_error << "\n";
+          << (q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : std::string("all"))
+          << "," << z << "," << e.mean << "," << e.std_error << "\n";
     }
   }
 
@@ -528,7 +553,8 @@ int run(const Settings& s) {
   }
   for (int sp = 0; sp < io::kNumSpecies; ++sp) {
     for (int q = 0; q <= io::kNumSpecies; ++q) {
-      const std::string partner = q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
+      const std::string partner =
+          q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
       const std::string key = "z_" + io::kSpeciesNames[static_cast<std::size_t>(sp)] + "_" + partner;
       if (acc.estimate(key).n > 0) {
         summary["coordination_mean"][io::kSpeciesNames[static_cast<std::size_t>(sp)]][partner] = est(key);
@@ -543,10 +569,13 @@ int run(const Settings& s) {
   cov["free_lubricant"] = est("free_lubricant");
   cov["fallbacks_total"] = fallbacks;
   io::Json& fl = summary["flow"];
-  for (const char* key : {"flow_rate_bulk", "thickness", "free_surface", "layer_bottom", "base", "phi_reference",
-                          "surface_velocity"}) {
+  for (const char* key : {"flow_rate_bulk", "thickness", "free_surface", "layer_bottom", "base",
+                          "phi_reference", "surface_velocity", "mean_velocity_bulk"}) {
     fl[key] = est(key);
   }
+  // The paper averages over >= 2000 d_p of mean travel: the window's travel.
+  summary["window"]["travel_d_p"] =
+      acc.estimate("mean_velocity_bulk").mean * (times[instants.back()] - times[instants.front()]);
   summary["kinetic_energy"]["translational"] = est("ke_translational");
   summary["kinetic_energy"]["rotational"] = est("ke_rotational");
   const auto q = acc.estimate("flow_rate_bulk");
@@ -562,13 +591,14 @@ int run(const Settings& s) {
   }
   std::ofstream(out / "summary.json") << summary.dump();
 
-  std::cout << "analyzed " << instants.size() << " of " << times.size() << " frames (t = " << times[instants.front()]
-            << " .. " << times[instants.back()] << " tau, window: " << window.find("source")->as_string() << ")\n"
+  std::cout << "analyzed " << instants.size() << " of " << times.size()
+            << " frames (t = " << times[instants.front()] << " .. " << times[instants.back()]
+            << " tau, window: " << window.find("source")->as_string() << ")\n"
             << "  Q_p = " << q.mean << " +- " << q.std_error << " d_p^3/tau\n"
             << "  n_pp = " << acc.estimate("n_pp").mean << ", n_pl = " << acc.estimate("n_pl").mean
             << ", n_ll = " << acc.estimate("n_ll").mean << "\n"
-            << "  coverage = " << acc.estimate("coverage_mean").mean << " +- " << acc.estimate("coverage_mean").std_error
-            << "\n  results in " << out.string() << "\n";
+            << "  coverage = " << acc.estimate("coverage_mean").mean << " +- "
+            << acc.estimate("coverage_mean").std_error << "\n  results in " << out.string() << "\n";
   return 0;
 }
 
@@ -579,32 +609,39 @@ int cmd_analyze(const Args& args) {
   std::string species_map, gap_list = "0,1e-4,1e-3,1e-2", coverage_method = "exact";
   double from = 0, heaviness = 2.4, z_min = 0, z_max = 0;
   po::options_description opts("powderflow analyze TRAJECTORY... --out DIR");
-  opts.add_options()("help,h", "this help")
-      ("trajectory", po::value(&s.inputs)->multitoken(), "H5MD trajectory, or LIGGGHTS dump custom files (.gz ok)")
-      ("out,o", po::value(&s.out_dir)->required(), "output folder (CSV files and summary.json)")
-      ("from", po::value(&from), "average from time T (tau) instead of the steady-state start")
-      ("all", po::bool_switch(&s.all), "average over every frame")
-      ("instants", po::value(&s.instants)->default_value(0), "N instants spread uniformly over the window (0: every frame)")
-      ("steady-window", po::value(&s.steady.window)->default_value(5.0), "steady-state window, tau")
-      ("steady-tolerance", po::value(&s.steady.tolerance)->default_value(0.01), "relative kinetic-energy band")
-      ("bin-width", po::value(&s.bin_width)->default_value(0.1), "profile bin width, d_p")
-      ("zmin", po::value(&z_min), "lower edge of the profile bins, d_p (default: lowest particle bottom)")
-      ("zmax", po::value(&z_max), "upper edge of the profile bins, d_p (default: highest particle top)")
-      ("gap-tolerances", po::value(&gap_list), "eps list for contact counts n(eps), gap < eps min(r) (default 0,1e-4,1e-3,1e-2)")
-      ("contacts", po::bool_switch(&s.write_pairs), "write the pair list of every instant (contacts/contacts_STEP.csv)")
-      ("coverage-method", po::value(&coverage_method), "exact (Gauss-Bonnet, default) or sampled")
-      ("coverage-samples", po::value(&s.coverage.samples)->default_value(16384), "points of the sampled coverage")
-      ("coverage-tolerance", po::value(&s.coverage.contact_tolerance)->default_value(0.0),
-       "lubricant coats if gap < this * r_lubricant (<= largest gap tolerance)")
-      ("flow-threshold", po::value(&s.flow.velocity_fraction)->default_value(0.05),
-       "layer bottom where v_x reaches this fraction of the surface velocity")
-      ("reference", po::value<std::string>(), "reference run (folder or summary.json) for Q_p / Q_p0")
-      ("species-map", po::value(&species_map), "LIGGGHTS types, e.g. 1=bed,2=bulk,3=lubricant (default: by radius)")
-      ("bulk-min-radius", po::value(&s.dump.bulk_min_radius)->default_value(0.25),
-       "LIGGGHTS dumps without --species-map: radius >= this is bulk/bed, d_p")
-      ("dt", po::value(&s.dump.time_step)->default_value(1e-5), "LIGGGHTS time step, tau (frame time = step * dt)")
-      ("heaviness", po::value(&heaviness)->default_value(2.4),
-       "LIGGGHTS dumps without mass column: bulk/lubricant density ratio");
+  opts.add_options()("help,h", "this help")("trajectory", po::value(&s.inputs)->multitoken(),
+                                            "H5MD trajectory, or LIGGGHTS dump custom files (.gz ok)")(
+      "out,o", po::value(&s.out_dir)->required(), "output folder (CSV files and summary.json)")(
+      "from", po::value(&from), "average from time T (tau) instead of the steady-state start")(
+      "all", po::bool_switch(&s.all), "average over every frame")(
+      "instants", po::value(&s.instants)->default_value(0),
+      "N instants spread uniformly over the window (0: every frame)")(
+      "steady-window", po::value(&s.steady.window)->default_value(5.0), "steady-state window, tau")(
+      "steady-tolerance", po::value(&s.steady.tolerance)->default_value(0.01, "0.01"),
+      "relative kinetic-energy band")("bin-width", po::value(&s.bin_width)->default_value(0.1, "0.1"),
+                                      "profile bin width, d_p")(
+      "zmin", po::value(&z_min), "lower edge of the profile bins, d_p (default: lowest particle bottom)")(
+      "zmax", po::value(&z_max), "upper edge of the profile bins, d_p (default: highest particle top)")(
+      "gap-tolerances", po::value(&gap_list),
+      "eps list for contact counts n(eps), gap < eps min(r) (default 0,1e-4,1e-3,1e-2)")(
+      "contacts", po::bool_switch(&s.write_pairs),
+      "write the pair list of every instant (contacts/contacts_STEP.csv)")(
+      "coverage-method", po::value(&coverage_method), "exact (Gauss-Bonnet, default) or sampled")(
+      "coverage-samples", po::value(&s.coverage.samples)->default_value(16384),
+      "points of the sampled coverage")(
+      "coverage-tolerance", po::value(&s.coverage.contact_tolerance)->default_value(0.0),
+      "lubricant coats if gap < this * r_lubricant (<= largest gap tolerance)")(
+      "flow-threshold", po::value(&s.flow.velocity_fraction)->default_value(0.05, "0.05"),
+      "layer bottom where v_x reaches this fraction of the surface velocity")(
+      "reference", po::value<std::string>(), "reference run (folder or summary.json) for Q_p / Q_p0")(
+      "species-map", po::value(&species_map),
+      "LIGGGHTS types, e.g. 1=bed,2=bulk,3=lubricant (default: by radius)")(
+      "bulk-min-radius", po::value(&s.dump.bulk_min_radius)->default_value(0.25),
+      "LIGGGHTS dumps without --species-map: radius >= this is bulk/bed, d_p")(
+      "dt", po::value(&s.dump.time_step)->default_value(1e-5, "1e-5"),
+      "LIGGGHTS time step, tau (frame time = step * dt)")(
+      "heaviness", po::value(&heaviness)->default_value(2.4, "2.4"),
+      "LIGGGHTS dumps without mass column: bulk/lubricant density ratio");
   po::positional_options_description pos;
   pos.add("trajectory", -1);
   po::variables_map vm;

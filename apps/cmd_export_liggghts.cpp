@@ -4,10 +4,9 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "apps/initial_state.h"
 #include "io/liggghts_deck.h"
 #include "io/scene.h"
-#include "sim/engine.h"
-#include "sim/scene_builder.h"
 
 namespace po = boost::program_options;
 
@@ -47,16 +46,7 @@ int cmd_export_liggghts(const Args& args) {
     throw std::runtime_error(folder.string() + ": output folder does not exist");
   }
 
-  io::Frame initial = sim::build_chute(scene);
-  if (!vm.count("unsettled") && scene.settle_time > 0) {
-    sim::Engine engine(scene, initial);
-    engine.set_side_walls(true);
-    const auto settle_steps = std::llround(scene.settle_time / scene.time_step);
-    std::cerr << "export-liggghts: settling " << settle_steps << " steps inside the side walls\n";
-    for (std::int64_t s = 0; s < settle_steps; ++s) engine.step();
-    engine.start_flow();
-    initial = engine.frame();
-  }
+  const io::Frame initial = settled_initial_state(scene, !vm.count("unsettled"));
   io::LiggghtsDeckOptions deck;
   deck.run_steps = steps;
   deck.dump_every = dump_every;

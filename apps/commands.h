@@ -17,5 +17,6 @@ int cmd_export_vtk(const Args& args);
 int cmd_info(const Args& args);
 int cmd_render(const Args& args);
 int cmd_run(const Args& args);
+int cmd_sweep(const Args& args);
 
 }  // namespace powderflow::apps

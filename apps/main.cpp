@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "apps/commands.h"
+#include "sim/openmp_policy.h"
 
 namespace {
 
@@ -28,6 +29,8 @@ constexpr Command kCommands[] = {
      "summary of a trajectory: species, frames, steady state, checkpoint, scene"},
     {"render", powderflow::apps::cmd_render, "off-screen x-z snapshots (PNG) of trajectory frames"},
     {"run", powderflow::apps::cmd_run, "simulate a scene (fill, settle, chute flow) into an H5MD trajectory"},
+    {"sweep", powderflow::apps::cmd_sweep,
+     "run and analyse a scene over a list of values of one key; report.html/.md (or LIGGGHTS decks)"},
 };
 
 void usage(std::ostream& out) {
@@ -41,6 +44,7 @@ void usage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  powderflow::sim::prefer_passive_openmp_wait(argv);
   if (argc < 2) {
     usage(std::cerr);
     return 2;

@@ -35,7 +35,9 @@ int main(int argc, char** argv) {
   double t_contacts = 0, t_coverage = 0, t_profiles = 0;
   double n_pl = 0, coverage = 0, q = 0;
   std::int64_t fallbacks = 0;
-  const auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
   // CPU time of all threads: on a shared machine wall time also counts waiting.
   const auto cpu_now = [] {
     timespec ts{};
@@ -74,9 +76,12 @@ int main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &usage);
   std::printf("frames: %d\n", frames);
   std::printf("per frame: contacts %.1f ms, coverage %.1f ms, profiles+flow %.1f ms, total %.1f ms\n",
-              1e3 * t_contacts / frames, 1e3 * t_coverage / frames, 1e3 * t_profiles / frames, 1e3 * total / frames);
-  std::printf("throughput: %.1f frames/s (wall); CPU time %.1f ms per frame (all threads: contacts %.1f, coverage %.1f)\n",
-              frames / total, 1e3 * cpu / frames, 1e3 * cpu_contacts / frames, 1e3 * cpu_coverage / frames);
+              1e3 * t_contacts / frames, 1e3 * t_coverage / frames, 1e3 * t_profiles / frames,
+              1e3 * total / frames);
+  std::printf(
+      "throughput: %.1f frames/s (wall); CPU time %.1f ms per frame (all threads: contacts %.1f, coverage "
+      "%.1f)\n",
+      frames / total, 1e3 * cpu / frames, 1e3 * cpu_contacts / frames, 1e3 * cpu_coverage / frames);
   std::printf("mean n_pl %.0f, mean coverage %.4f, coverage fallbacks %lld, mean Q_p %.3f\n", n_pl / frames,
               coverage / frames, static_cast<long long>(fallbacks), q / frames);
   std::printf("peak RSS: %.1f MB\n", usage.ru_maxrss / 1024.0);

@@ -26,7 +26,8 @@ template <class T>
 void read_vector(std::ifstream& in, std::vector<T>& v, const std::string& path) {
   std::uint64_t n = 0;
   in.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!in || n > (std::uint64_t{1} << 32)) throw std::runtime_error(path + ": truncated or not a bench state");
+  if (!in || n > (std::uint64_t{1} << 32))
+    throw std::runtime_error(path + ": truncated or not a bench state");
   v.resize(n);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!in) throw std::runtime_error(path + ": truncated bench state");

@@ -33,8 +33,8 @@ int main() {
     analysis::CoverageResult exact;
     const double t_exact = best_time({}, exact);
     const double n = static_cast<double>(exact.coverage.size());
-    std::printf("| %d | exact | - | 0 (reference; mean coverage %.4f, %lld fallbacks) | - | %.1f |\n", per_bulk,
-                exact.mean, static_cast<long long>(exact.fallbacks), 1e6 * t_exact);
+    std::printf("| %d | exact | - | 0 (reference; mean coverage %.4f, %lld fallbacks) | - | %.1f |\n",
+                per_bulk, exact.mean, static_cast<long long>(exact.fallbacks), 1e6 * t_exact);
     for (const int points : {256, 1024, 4096, 16384, 65536, 262144}) {
       analysis::CoverageParams params;
       params.method = analysis::CoverageMethod::kSampled;
@@ -47,7 +47,8 @@ int main() {
         mean_err += e / n;
         max_err = std::max(max_err, e);
       }
-      std::printf("| %d | sampled | %d | %.2e | %.2e | %.1f |\n", per_bulk, points, mean_err, max_err, 1e6 * t);
+      std::printf("| %d | sampled | %d | %.2e | %.2e | %.1f |\n", per_bulk, points, mean_err, max_err,
+                  1e6 * t);
     }
   }
   return 0;

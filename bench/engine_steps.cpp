@@ -22,6 +22,7 @@
 #include "io/liggghts_deck.h"
 #include "io/scene.h"
 #include "sim/engine.h"
+#include "sim/openmp_policy.h"
 #include "sim/scene_builder.h"
 
 namespace pf = powderflow;
@@ -44,6 +45,7 @@ std::size_t mobile_count(const pf::io::Frame& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  pf::sim::prefer_passive_openmp_wait(argv);
   if (argc < 4) return usage();
   const std::string mode = argv[1], scene_path = argv[2], state_path = argv[3];
   const int fixed_args = mode == "settle" ? 4 : (mode == "deck" ? 7 : (mode == "run" ? 6 : -1));
@@ -86,9 +88,10 @@ int main(int argc, char** argv) {
     getrusage(RUSAGE_SELF, &usage);
     const std::size_t mobile = mobile_count(start);
     std::printf(
-        "powderflow threads=%d mobile=%zu pairs=%zu steps=%ld seconds=%.4f particle_steps_per_s=%.4g "
+        "powderflow threads=%d mobile=%zu pairs=%zu contacts=%zu steps=%ld seconds=%.4f "
+        "particle_steps_per_s=%.4g "
         "peak_rss_mb=%.1f rebuilds=%zu\n",
-        threads, mobile, engine.neighbors().num_pairs(), steps, seconds,
+        threads, mobile, engine.neighbors().num_pairs(), engine.num_contacts(), steps, seconds,
         static_cast<double>(mobile) * static_cast<double>(steps) / seconds, usage.ru_maxrss / 1024.0,
         engine.num_rebuilds());
   } catch (const std::exception& e) {

@@ -24,6 +24,7 @@
 #include "io/liggghts_dump.h"
 #include "io/scene.h"
 #include "sim/engine.h"
+#include "sim/openmp_policy.h"
 
 namespace pf = powderflow;
 
@@ -46,24 +47,29 @@ struct Series {
     const auto grid = pf::analysis::make_slab_grid(0.0, top + 0.5, 0.1);
     const auto packing = pf::analysis::compute_packing(f, grid);
     const auto velocity = pf::analysis::compute_velocity_profile(f, grid);
-    const auto flow = pf::analysis::compute_flow(packing, velocity, pf::analysis::bed_top(f), f.box.length(1), {});
+    const auto flow =
+        pf::analysis::compute_flow(packing, velocity, pf::analysis::bed_top(f), f.box.length(1), {});
     phi.add(flow.phi_reference);
   }
 };
 
-void report(const char* what, const pf::analysis::BlockEstimate& ours, const pf::analysis::BlockEstimate& theirs) {
+void report(const char* what, const pf::analysis::BlockEstimate& ours,
+            const pf::analysis::BlockEstimate& theirs) {
   const double combined = std::hypot(ours.std_error, theirs.std_error);
   const double diff = ours.mean - theirs.mean;
-  std::printf("%-10s powderflow %.5f +- %.5f (n=%lld%s)  liggghts %.5f +- %.5f (n=%lld%s)  diff %.5f = %.2f sigma: %s\n",
-              what, ours.mean, ours.std_error, static_cast<long long>(ours.n), ours.plateau ? "" : ", no plateau",
-              theirs.mean, theirs.std_error, static_cast<long long>(theirs.n), theirs.plateau ? "" : ", no plateau",
-              diff, combined > 0 ? std::abs(diff) / combined : 0.0,
-              std::abs(diff) <= 2.0 * combined ? "agree" : "DISAGREE");
+  std::printf(
+      "%-10s powderflow %.5f +- %.5f (n=%lld%s)  liggghts %.5f +- %.5f (n=%lld%s)  diff %.5f = %.2f sigma: "
+      "%s\n",
+      what, ours.mean, ours.std_error, static_cast<long long>(ours.n), ours.plateau ? "" : ", no plateau",
+      theirs.mean, theirs.std_error, static_cast<long long>(theirs.n), theirs.plateau ? "" : ", no plateau",
+      diff, combined > 0 ? std::abs(diff) / combined : 0.0,
+      std::abs(diff) <= 2.0 * combined ? "agree" : "DISAGREE");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  pf::sim::prefer_passive_openmp_wait(argv);
   if (argc < 6) {
     std::cerr << "usage: bench_flow_agreement SCENE STATE DUMP STEPS EVERY [key=value ...]\n";
     return 2;

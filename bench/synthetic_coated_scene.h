@@ -53,8 +53,8 @@ inline io::Frame synthetic_coated_scene(std::uint64_t seed, int n_bulk = 180, in
       for (int j = 0; j < 4 && static_cast<int>(bulk.size()) < n_bulk; ++j) {
         const double r = 0.5 * (0.85 + 0.3 * u(rng));
         bulk.push_back(p.size());
-        add(io::kBulk, r, 0.3125 + 1.25 * i + shift + 0.02 * g(rng), 0.3125 + 1.25 * j + shift + 0.02 * g(rng),
-            1.75 + 0.9 * layer + 0.02 * g(rng), rho);
+        add(io::kBulk, r, 0.3125 + 1.25 * i + shift + 0.02 * g(rng),
+            0.3125 + 1.25 * j + shift + 0.02 * g(rng), 1.75 + 0.9 * layer + 0.02 * g(rng), rho);
       }
     }
   }

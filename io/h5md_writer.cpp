@@ -1,9 +1,12 @@
 #include "io/h5md_writer.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
+#include <exception>
 #include <filesystem>
 #include <limits>
 
@@ -50,6 +53,23 @@ std::string author_name(const H5mdWriterOptions& o) {
   return "unknown";
 }
 
+// Space allocated ahead of HDF5's writes (Impl::reserve_space).
+constexpr std::size_t kMinReserveBytes = 1 << 20;
+constexpr std::size_t kReserveBytesPerParticle = 200;
+
+// Cuts the space reserve_space allocated beyond HDF5's end of allocation.
+void trim_reserved_tail(const std::string& path) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return;
+  haddr_t eoa = 0;
+  const bool have_eoa = H5Fget_eoa(f, &eoa) >= 0;
+  H5Fclose(f);
+  std::error_code ec;
+  if (have_eoa && eoa > 0 && std::filesystem::file_size(path, ec) > eoa && !ec) {
+    std::filesystem::resize_file(path, eoa, ec);
+  }
+}
+
 Handle file_access(bool clear_crash_flags) {
   Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
   // SWMR needs the 1.10 file format.
@@ -94,6 +114,7 @@ struct H5mdWriter::Impl {
   void flush_file();
   void flush();
   void close();
+  void reserve_space();
   void require_open() const {
     if (!file.valid()) throw std::runtime_error("the trajectory is closed");
   }
@@ -331,6 +352,29 @@ void H5mdWriter::Impl::write_series(int series, const std::vector<double>& a, co
   }
 }
 
+// Disk full: HDF5 1.10 neither survives nor undoes a failed write (the
+// superblock then claims bytes that never reached the disk, so the file no
+// longer opens, and its exit handler crashes on the half-closed file). So the
+// space for the next frame or checkpoint and its metadata is allocated before
+// HDF5 writes anything: if posix_fallocate fails, nothing has been written
+// and the file still closes cleanly with every frame so far. The zeros beyond
+// the end of allocation are cut off by close().
+void H5mdWriter::Impl::reserve_space() {
+  haddr_t eoa = 0;
+  check(H5Fget_eoa(file.get(), &eoa), "end of allocation");
+  void* handle = nullptr;
+  check(H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle), "file descriptor");
+  // A frame is <= 72 bytes per particle, a checkpoint ~ 150 with its contacts;
+  // four times that plus room for the metadata of step/time/energy chunks.
+  const auto reserve = static_cast<off_t>(kMinReserveBytes + 4 * kReserveBytesPerParticle * n_particles);
+  const int err = ::posix_fallocate(*static_cast<int*>(handle), static_cast<off_t>(eoa), reserve);
+  if (err != 0) {
+    throw std::runtime_error("disk full: cannot allocate " + std::to_string(reserve) +
+                             " bytes for the next frame (" + std::strerror(err) + "); the file keeps the " +
+                             std::to_string(n_frames) + " frames written so far");
+  }
+}
+
 void H5mdWriter::Impl::flush_file() {
   check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush");
   if (options.fsync) {
@@ -352,14 +396,25 @@ void H5mdWriter::Impl::flush() {
 
 void H5mdWriter::Impl::close() {
   if (!file.valid()) return;
-  flush();
+  // Every object is closed even when the last flush fails (disk full): a file
+  // left open is flushed again by HDF5's exit handler, which then crashes
+  // (SIGSEGV in H5F__close_cb; found by tests/reliability/disk_full_test).
+  std::exception_ptr flush_failure;
+  try {
+    flush();
+  } catch (...) {
+    flush_failure = std::current_exception();
+  }
   for (auto* h : {&powderflow_group, &ke_group, &checkpoint_group, &frame_step, &frame_time, &ke_step,
                   &ke_time, &ke_value}) {
     h->reset();
   }
   for (auto& h : series_value) h.reset();
   for (auto& h : slot_group) h.reset();
-  check(H5Fclose(file.release()), "close");
+  const herr_t closed = H5Fclose(file.release());
+  if (flush_failure) std::rethrow_exception(flush_failure);
+  check(closed, "close");
+  trim_reserved_tail(path);
 }
 
 namespace {
@@ -428,6 +483,7 @@ void H5mdWriter::append(const Frame& frame) {
   Impl& m = *impl_;
   guarded(m.path, [&] {
     m.require_open();
+    m.reserve_space();
     const ParticleArrays& p = frame.particles;
     if (p.size() != m.n_particles) {
       throw std::runtime_error("frame at step " + std::to_string(frame.step) + " has " +
@@ -495,6 +551,7 @@ void H5mdWriter::write_checkpoint(const Checkpoint& cp) {
   Impl& m = *impl_;
   guarded(m.path, [&] {
     m.require_open();
+    m.reserve_space();
     const ParticleArrays& p = cp.frame.particles;
     const ContactHistory& h = cp.history;
     const int slot = m.latest_slot == 0 ? 1 : 0;

@@ -52,10 +52,18 @@ void write_string(std::string& out, const std::string& s) {
   out += '"';
   for (const char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -142,7 +150,8 @@ class Parser {
     throw std::runtime_error(source_ + ":" + std::to_string(line) + ": " + what);
   }
   void skip() {
-    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\n' || s_[pos_] == '\t' || s_[pos_] == '\r')) ++pos_;
+    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\n' || s_[pos_] == '\t' || s_[pos_] == '\r'))
+      ++pos_;
   }
   bool literal(const char* word) {
     const std::string w(word);
@@ -159,11 +168,21 @@ class Parser {
         if (pos_ >= s_.size()) break;
         const char e = s_[pos_++];
         switch (e) {
-          case 'n': c = '\n'; break;
-          case 't': c = '\t'; break;
-          case 'r': c = '\r'; break;
-          case 'b': c = '\b'; break;
-          case 'f': c = '\f'; break;
+          case 'n':
+            c = '\n';
+            break;
+          case 't':
+            c = '\t';
+            break;
+          case 'r':
+            c = '\r';
+            break;
+          case 'b':
+            c = '\b';
+            break;
+          case 'f':
+            c = '\f';
+            break;
           case 'u': {
             if (pos_ + 4 > s_.size()) fail("bad \\u escape");
             const unsigned code = static_cast<unsigned>(std::stoul(s_.substr(pos_, 4), nullptr, 16));
@@ -172,7 +191,8 @@ class Parser {
             c = static_cast<char>(code);
             break;
           }
-          default: c = e;
+          default:
+            c = e;
         }
       }
       out += c;
@@ -253,6 +273,8 @@ class Parser {
 
 }  // namespace
 
-Json Json::parse(const std::string& text, const std::string& source) { return Parser(text, source).document(); }
+Json Json::parse(const std::string& text, const std::string& source) {
+  return Parser(text, source).document();
+}
 
 }  // namespace powderflow::io

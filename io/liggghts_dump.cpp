@@ -120,6 +120,8 @@ enum Column { kId, kType, kX, kY, kZ, kVx, kVy, kVz, kRadius, kWx, kWy, kWz, kMa
 constexpr std::array<std::string_view, kNumColumns> kColumnNames = {
     "id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "omegax", "omegay", "omegaz", "mass"};
 constexpr int kNumRequired = kRadius + 1;
+// Atoms allocated before their lines are read; beyond it arrays double as lines arrive.
+constexpr std::int64_t kAtomsAllocatedUpFront = 1 << 16;
 
 std::optional<int> column_of(std::string_view name) {
   if (name == "xu") return kX;
@@ -192,7 +194,7 @@ struct LiggghtsDumpReader::Impl {
 
   // Returns false (and records why) if the file ended inside the frame.
   bool read_frame(Frame& frame) {
-    const auto first = lines.next();
+    auto first = lines.next();
     if (!first) return false;
     const std::int64_t start_line = lines.line_number();
     std::int64_t step = -1;
@@ -218,6 +220,12 @@ struct LiggghtsDumpReader::Impl {
       return tokens[0];
     };
 
+    // Newer LAMMPS may precede a frame with ITEM: UNITS / ITEM: TIME (dump_modify
+    // units/time yes); the time is recomputed from the step, so both are skipped.
+    while (first->rfind("ITEM: UNITS", 0) == 0 ||
+           (first->rfind("ITEM: TIME", 0) == 0 && *first != "ITEM: TIMESTEP")) {
+      if (!lines.next() || !(first = lines.next())) return truncated("no TIMESTEP");
+    }
     expect_item(*first, "TIMESTEP");
     const auto step_token = value_line("the timestep");
     if (!step_token) return truncated("no timestep");
@@ -266,7 +274,8 @@ struct LiggghtsDumpReader::Impl {
         fail("scaled coordinates ('" + std::string(names[k]) + "') are not supported: dump x y z");
       }
       if (const auto c = column_of(names[k])) {
-        if (where[static_cast<std::size_t>(*c)] >= 0) fail("column '" + std::string(names[k]) + "' given twice");
+        if (where[static_cast<std::size_t>(*c)] >= 0)
+          fail("column '" + std::string(names[k]) + "' given twice");
         where[static_cast<std::size_t>(*c)] = static_cast<int>(k);
       }
     }
@@ -289,9 +298,17 @@ struct LiggghtsDumpReader::Impl {
     frame.species_names.assign(kSpeciesNames.begin(), kSpeciesNames.end());
     frame.has_angular_velocity = has_omega;
     auto& p = frame.particles;
-    p.resize(static_cast<std::size_t>(n));
-    std::vector<int> type(static_cast<std::size_t>(n));
+    // The count is not trusted for allocation (a damaged header may claim 1e18
+    // atoms; found by bench/fuzz): the arrays grow with the lines actually read.
+    const auto initial = static_cast<std::size_t>(std::min<std::int64_t>(n, kAtomsAllocatedUpFront));
+    p.resize(initial);
+    std::vector<int> type(initial);
     for (std::int64_t i = 0; i < n; ++i) {
+      if (static_cast<std::size_t>(i) == p.size()) {
+        const auto grown = static_cast<std::size_t>(std::min<std::int64_t>(n, 2 * i));
+        p.resize(grown);
+        type.resize(grown);
+      }
       const auto atom = lines.next();
       if (!atom) {
         return truncated("expected " + std::to_string(n) + " atom lines, found " + std::to_string(i));
@@ -303,7 +320,9 @@ struct LiggghtsDumpReader::Impl {
              std::to_string(tokens.size()));
       }
       const auto k = static_cast<std::size_t>(i);
-      const auto col = [&](int c) { return tokens[static_cast<std::size_t>(where[static_cast<std::size_t>(c)])]; };
+      const auto col = [&](int c) {
+        return tokens[static_cast<std::size_t>(where[static_cast<std::size_t>(c)])];
+      };
       p.id[k] = number<std::int64_t>(col(kId), "id");
       type[k] = number<int>(col(kType), "type");
       p.x[k] = number<double>(col(kX), "x");
@@ -339,8 +358,9 @@ struct LiggghtsDumpReader::Impl {
       for (std::size_t k = 0; k < p.size(); ++k) {
         const auto it = options.species_of_type.find(type[k]);
         if (it == options.species_of_type.end()) {
-          throw LiggghtsDumpError(path, 0, "frame at timestep " + std::to_string(frame.step) + ": atom type " +
-                                               std::to_string(type[k]) + " is not in the species map");
+          throw LiggghtsDumpError(path, 0,
+                                  "frame at timestep " + std::to_string(frame.step) + ": atom type " +
+                                      std::to_string(type[k]) + " is not in the species map");
         }
         p.species[k] = it->second;
       }

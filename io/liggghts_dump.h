@@ -46,7 +46,7 @@ struct LiggghtsDumpOptions {
   double bulk_min_radius = 0.25;  // d_p
   double time_step = 1e-5;        // tau per LIGGGHTS step: Frame::time = step * time_step
   // Densities (m_p / d_p^3) give masses when the dump has no mass column.
-  double bulk_density = 6.0 / std::numbers::pi;  // m_p = 1 for d = 1
+  double bulk_density = 6.0 / std::numbers::pi;             // m_p = 1 for d = 1
   double lubricant_density = 6.0 / std::numbers::pi / 2.4;  // density reading of "2.4x heavier"
 };
 

@@ -347,6 +347,16 @@ int find_line(const std::string& text, const std::string& key) {
   return 0;
 }
 
+// 1-based number of the first line containing `needle`, 0 if none.
+int line_containing(const std::string& text, const std::string& needle) {
+  std::istringstream in(text);
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (!needle.empty() && line.find(needle) != std::string::npos) return number;
+  }
+  return 0;
+}
+
 void validate_consistency(const Scene& s, const std::string& src, const std::string& text) {
   auto fail = [&](const std::string& key, const std::string& what) {
     throw SceneError(src, key, find_line(text, key), what);
@@ -402,7 +412,15 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     const std::string key = e.get_option_name();
     throw SceneError(source, key, find_line(text, key), "unknown key (see docs/scene-format.md for the keys)");
   } catch (const po::invalid_config_file_syntax& e) {
-    throw SceneError(source, "", 0, std::string("malformed line: ") + e.what());
+    // Not e.what(): Boost 1.74 substitutes "%invalid_line%" in its message
+    // until none is left, so a line containing that text loops forever
+    // (found by bench/fuzz). tokens() is the offending line itself.
+    const std::string line = e.tokens();
+    throw SceneError(source, "", line_containing(text, line),
+                     "malformed line '" + line + "' (expected 'key = value', '[section]' or '# comment')");
+  } catch (const po::error_with_option_name& e) {
+    const std::string key = e.get_option_name();
+    throw SceneError(source, key, find_line(text, key), "cannot read this key");
   } catch (const po::error& e) {
     throw SceneError(source, "", 0, e.what());
   }

@@ -59,15 +59,24 @@ struct ContactOutput {
   double f_normal = 0.0;             // signed normal magnitude along n (repulsive > 0), cohesion included
 };
 
-// One contact with the models fixed at compile time. Requires in.overlap > 0.
-// The contact ends when the overlap returns to 0 (the engine then drops the
-// history); F_n is not clamped, so it may turn slightly attractive (damping)
-// just before that, as LIGGGHTS with limitForce off.
+// The per-contact hot path is inlined into the engine's pair loop (a call per
+// contact costs as much as the formulas).
+#if defined(__GNUC__)
+#define POWDERFLOW_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define POWDERFLOW_HOT_INLINE inline
+#endif
+
+// One contact with the models fixed at compile time and the effective radius
+// R* and mass m* given (the engine forms them from stored inverse radii and
+// masses: 1/(1/r_i + 1/r_j), 1/(1/m_i + 1/m_j), the same values as below).
+// Requires in.overlap > 0. The contact ends when the overlap returns to 0 (the
+// engine then drops the history); F_n is not clamped, so it may turn slightly
+// attractive (damping) just before that, as LIGGGHTS with limitForce off.
 template <io::NormalModel kNormal, io::TangentialModel kTangential>
-inline ContactOutput evaluate_contact_as(const PairLaw& law, const ContactInput& in, Vec3& shear, double dt) {
-  // 1/(1/a + 1/b) keeps R* = r_i and m* = m_i for a partner at +inf.
-  const double r_eff = 1.0 / (1.0 / in.r_i + 1.0 / in.r_j);
-  const double m_eff = 1.0 / (1.0 / in.m_i + 1.0 / in.m_j);
+POWDERFLOW_HOT_INLINE ContactOutput evaluate_contact_reduced(const PairLaw& law, const ContactInput& in,
+                                                             double r_eff, double m_eff, Vec3& shear,
+                                                             double dt) {
   contact::SpringDashpot c;
   if constexpr (kNormal == io::NormalModel::kHertz) {
     c = contact::hertz_coefficients({law.y_eff, law.g_eff, law.beta, law.damping_scale}, r_eff, m_eff,
@@ -103,6 +112,16 @@ inline ContactOutput evaluate_contact_as(const PairLaw& law, const ContactInput&
   out.f_normal = f_elastic_damped - f_cohesion;
   out.force = out.f_normal * in.n + out.f_tangential;
   return out;
+}
+
+// One contact with the models fixed at compile time. Requires in.overlap > 0.
+template <io::NormalModel kNormal, io::TangentialModel kTangential>
+POWDERFLOW_HOT_INLINE ContactOutput evaluate_contact_as(const PairLaw& law, const ContactInput& in,
+                                                        Vec3& shear, double dt) {
+  // 1/(1/a + 1/b) keeps R* = r_i and m* = m_i for a partner at +inf.
+  const double r_eff = 1.0 / (1.0 / in.r_i + 1.0 / in.r_j);
+  const double m_eff = 1.0 / (1.0 / in.m_i + 1.0 / in.m_j);
+  return evaluate_contact_reduced<kNormal, kTangential>(law, in, r_eff, m_eff, shear, dt);
 }
 
 // shear: the contact's tangential history (updated in place); dt: time step.

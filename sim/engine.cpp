@@ -17,14 +17,20 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kWallPartner = -2;     // fail(): the partner was a wall
 constexpr int kUnknownPartner = -1;  // fail(): no partner (NaN, energy)
 
-// Keeps a periodic coordinate in [lo, lo + length).
-inline void wrap(double& c, double lo, double length) {
-  if (c >= lo + length) {
-    c -= length;
-  } else if (c < lo) {
-    c += length;
-    if (c >= lo + length) c = lo;  // -tiny + length rounds to length
-  }
+// Keeps a periodic coordinate in [lo, lo + length), as selects (the drift loop
+// vectorises): above: c - length; below: c + length, or lo when -tiny + length
+// rounds to the upper end.
+inline double wrapped(double c, double lo, double length) {
+  const double hi = lo + length;
+  const double up = c + length;
+  const double below = up >= hi ? lo : up;
+  return c >= hi ? c - length : (c < lo ? below : c);
+}
+
+// Minimum image as selects (vectorisable twin of sim::minimum_image).
+inline double nearest_image(double d, double length) {
+  const double half = 0.5 * length;
+  return d > half ? d - length : (d < -half ? d + length : d);
 }
 
 std::string format_number(double v) {
@@ -34,11 +40,26 @@ std::string format_number(double v) {
   return out.str();
 }
 
+// The calibrated damping cannot reach the pair's restitution at this dt: a
+// stability error with the step that keeps it within 1 % (timestep.h).
+StabilityError unreachable_restitution(const TimestepReport &report, double dt, const std::string &what,
+                                       const std::string &pair) {
+  double suggested = report.restitution_dt;
+  for (const auto &pt : report.pairs) {
+    if (pt.pair == pair) suggested = pt.contact_time / pt.steps_needed;
+  }
+  std::ostringstream msg;
+  msg << what << " (pair type " << pair << "). The time step " << format_number(dt)
+      << " tau is too large for " << pair << " contacts: suggested stable time step "
+      << format_number(suggested) << " tau (Hertz contact time / steps needed for its restitution).";
+  return StabilityError(msg.str(), -1, pair, suggested);
+}
+
 }  // namespace
 
-Engine::Engine(const io::Scene& scene, const io::Frame& initial) : Engine(scene, initial, true) {}
+Engine::Engine(const io::Scene &scene, const io::Frame &initial) : Engine(scene, initial, true) {}
 
-Engine::Engine(const io::Scene& scene, const io::Frame& initial, bool compute_initial_forces)
+Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_initial_forces)
     : scene_(scene),
       box_(initial.box),
       dt_(scene.time_step),
@@ -50,7 +71,7 @@ Engine::Engine(const io::Scene& scene, const io::Frame& initial, bool compute_in
   gravity_ = scene.gravity * Vec3(std::sin(theta), 0.0, -std::cos(theta));
   backing_wall_ = scene.bed_backing_wall;
 
-  const io::ParticleArrays& a = initial.particles;
+  const io::ParticleArrays &a = initial.particles;
   const std::size_t n = a.size();
   p_.resize(n);
   std::array<bool, io::kNumSpecies> present{};
@@ -69,6 +90,7 @@ Engine::Engine(const io::Scene& scene, const io::Frame& initial, bool compute_in
     p_.id[i] = a.id[i];
     p_.species[i] = s;
     p_.radius[i] = a.radius[i];
+    p_.inv_radius[i] = 1.0 / a.radius[i];
     p_.mass[i] = a.mass[i];
     const bool fixed = s == io::kBed;
     p_.inv_mass[i] = fixed ? 0.0 : 1.0 / a.mass[i];
@@ -96,6 +118,8 @@ Engine::Engine(const io::Scene& scene, const io::Frame& initial, bool compute_in
   // One law per species pair, its normal damping calibrated to this dt on the
   // species' mean particles (sim/collision.h). Pairs absent from the run keep
   // the closed form: calibrating them could fail at a dt meant for others.
+  const double fall = 2.0 * scene.gravity * scene.fill_height;
+  report_ = estimate_timestep(scene, fall > 1.0 ? std::sqrt(fall) : 1.0);
   for (int s = 0; s < io::kNumSpecies; ++s) {
     for (int t = s; t < io::kNumSpecies; ++t) {
       PairLaw law = make_pair_law(scene, s, t);
@@ -107,14 +131,16 @@ Engine::Engine(const io::Scene& scene, const io::Frame& initial, bool compute_in
         PairLaw dry = law;
         dry.cohesion = 0.0;
         const SpeciesParticle ps = mean_particle(scene, s), pt = mean_particle(scene, t);
-        calibrate_damping(dry, ps.radius, pt.radius, ps.mass, pt.mass, dt_);
+        try {
+          calibrate_damping(dry, ps.radius, pt.radius, ps.mass, pt.mass, dt_);
+        } catch (const std::runtime_error &e) {
+          throw unreachable_restitution(report_, dt_, e.what(), io::pair_name(s, t));
+        }
         law.damping_scale = dry.damping_scale;
       }
       laws_[s][t] = laws_[t][s] = law;
     }
   }
-  const double fall = 2.0 * scene.gravity * scene.fill_height;
-  report_ = estimate_timestep(scene, fall > 1.0 ? std::sqrt(fall) : 1.0);
 
   wall_shear_.assign_zero(n);
   side_shear_lo_.assign_zero(n);
@@ -127,7 +153,7 @@ Engine::Engine(const io::Scene& scene, const io::Frame& initial, bool compute_in
   }
 }
 
-Engine Engine::from_checkpoint(const io::Scene& scene, const io::Checkpoint& checkpoint) {
+Engine Engine::from_checkpoint(const io::Scene &scene, const io::Checkpoint &checkpoint) {
   Engine e(scene, checkpoint.frame, false);
   e.restore_state(checkpoint.engine_state);
   e.list_ = build_neighbor_list(e.p_, e.box_, e.skin_);
@@ -171,27 +197,44 @@ void Engine::rebuild() {
 
 void Engine::step() {
   const auto n = static_cast<std::ptrdiff_t>(p_.size());
-  const double h = 0.5 * dt_;
+  const double h = 0.5 * dt_, dt = dt_;
   const bool px = box_.periodic[0], py = box_.periodic[1], pz = box_.periodic[2];
+  const double lox = box_.lo[0], loy = box_.lo[1], loz = box_.lo[2];
+  const double lx = box_.length(0), ly = box_.length(1), lz = box_.length(2);
+  const double limit = 0.25 * skin_ * skin_;
+  // Fixed particles have 1/m = 1/I = 0, v = F = 0: the same arithmetic leaves
+  // them exactly where they are, so the loop has no branch and vectorises.
+  const double *__restrict im = p_.inv_mass.data();
+  const double *__restrict ii = p_.inv_inertia.data();
+  const double *__restrict fx = p_.fx.data(), *__restrict fy = p_.fy.data(), *__restrict fz = p_.fz.data();
+  const double *__restrict tx = p_.tx.data(), *__restrict ty = p_.ty.data(), *__restrict tz = p_.tz.data();
+  double *__restrict x = p_.x.data(), *__restrict y = p_.y.data(), *__restrict z = p_.z.data();
+  double *__restrict vx = p_.vx.data(), *__restrict vy = p_.vy.data(), *__restrict vz = p_.vz.data();
+  double *__restrict wx = p_.wx.data(), *__restrict wy = p_.wy.data(), *__restrict wz = p_.wz.data();
+  const double *__restrict x0 = trigger_.x0(), *__restrict y0 = trigger_.y0(), *__restrict z0 = trigger_.z0();
   // Half kick, drift and the rebuild test in one pass (one fork/join fewer).
   int moved_beyond_skin = 0;
-#pragma omp parallel for schedule(static) reduction(max : moved_beyond_skin) if (n >= kParallelMinimum)
+#pragma omp parallel for simd schedule(static) reduction(max : moved_beyond_skin) if (n >= kParallelMinimum)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    if (p_.inv_mass[i] == 0.0) continue;
-    const double im = h * p_.inv_mass[i], ii = h * p_.inv_inertia[i];
-    p_.vx[i] += im * p_.fx[i];
-    p_.vy[i] += im * p_.fy[i];
-    p_.vz[i] += im * p_.fz[i];
-    p_.wx[i] += ii * p_.tx[i];
-    p_.wy[i] += ii * p_.ty[i];
-    p_.wz[i] += ii * p_.tz[i];
-    p_.x[i] += dt_ * p_.vx[i];
-    p_.y[i] += dt_ * p_.vy[i];
-    p_.z[i] += dt_ * p_.vz[i];
-    if (px) wrap(p_.x[i], box_.lo[0], box_.length(0));
-    if (py) wrap(p_.y[i], box_.lo[1], box_.length(1));
-    if (pz) wrap(p_.z[i], box_.lo[2], box_.length(2));
-    if (trigger_.moved_beyond(static_cast<std::size_t>(i), p_, box_, skin_)) moved_beyond_skin = 1;
+    const double a = h * im[i], b = h * ii[i];
+    vx[i] += a * fx[i];
+    vy[i] += a * fy[i];
+    vz[i] += a * fz[i];
+    wx[i] += b * tx[i];
+    wy[i] += b * ty[i];
+    wz[i] += b * tz[i];
+    double cx = x[i] + dt * vx[i], cy = y[i] + dt * vy[i], cz = z[i] + dt * vz[i];
+    if (px) cx = wrapped(cx, lox, lx);
+    if (py) cy = wrapped(cy, loy, ly);
+    if (pz) cz = wrapped(cz, loz, lz);
+    x[i] = cx;
+    y[i] = cy;
+    z[i] = cz;
+    double dx = cx - x0[i], dy = cy - y0[i], dz = cz - z0[i];
+    if (px) dx = nearest_image(dx, lx);
+    if (py) dy = nearest_image(dy, ly);
+    if (pz) dz = nearest_image(dz, lz);
+    moved_beyond_skin = std::max(moved_beyond_skin, static_cast<int>(dx * dx + dy * dy + dz * dz > limit));
   }
   if (rebuild_pending_ || moved_beyond_skin) {
     rebuild();
@@ -203,68 +246,86 @@ void Engine::step() {
   if (step_ % scene_.check_every == 0) check_state();
 }
 
+// Called by every thread of compute_forces' parallel region (or serially):
+// the loop is an orphaned `omp for`; `worst` is the calling thread's own.
 template <io::NormalModel kNormal, io::TangentialModel kTangential>
-double Engine::pair_pass() {
+void Engine::pair_pass(double &worst) {
   const auto num_pairs = static_cast<std::ptrdiff_t>(list_.num_pairs());
-  touching_.resize(list_.num_pairs());
-  for (auto* v : {&pfx_, &pfy_, &pfz_, &pcx_, &pcy_, &pcz_}) v->resize(list_.num_pairs());
   const double lx = box_.length(0), ly = box_.length(1), lz = box_.length(2);
   const bool px = box_.periodic[0], py = box_.periodic[1], pz = box_.periodic[2];
   const bool cut_x = side_walls_;
-  double worst = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst) if (num_pairs >= kParallelMinimum)
+  // Raw pointers: the stores below (the uint8 flags in particular) would
+  // otherwise make the compiler reload every vector's data pointer per pair.
+  const std::uint32_t *__restrict first = list_.first.data(), *__restrict second = list_.second.data();
+  const double *__restrict x = p_.x.data(), *__restrict y = p_.y.data(), *__restrict z = p_.z.data();
+  const double *__restrict vx = p_.vx.data(), *__restrict vy = p_.vy.data(), *__restrict vz = p_.vz.data();
+  const double *__restrict wx = p_.wx.data(), *__restrict wy = p_.wy.data(), *__restrict wz = p_.wz.data();
+  const double *__restrict rad = p_.radius.data(), *__restrict inv_rad = p_.inv_radius.data();
+  const double *__restrict inv_m = p_.inv_mass.data();
+  const std::int32_t *__restrict species = p_.species.data();
+  double *__restrict sx = shear_.sx.data(), *__restrict sy = shear_.sy.data(),
+                     *__restrict sz = shear_.sz.data();
+  double *__restrict ffx = pfx_.data(), *__restrict ffy = pfy_.data(), *__restrict ffz = pfz_.data();
+  double *__restrict fcx = pcx_.data(), *__restrict fcy = pcy_.data(), *__restrict fcz = pcz_.data();
+  std::uint8_t *__restrict touching = touching_.data();
+  const auto &laws = laws_;
+  const double dt = dt_;
+#pragma omp for schedule(static)
   for (std::ptrdiff_t q = 0; q < num_pairs; ++q) {
-    const std::uint32_t i = list_.first[q], j = list_.second[q];
-    double dx = p_.x[i] - p_.x[j];
-    const double rs = p_.radius[i] + p_.radius[j];
+    const std::uint32_t i = first[q], j = second[q];
+    double dx = x[i] - x[j];
+    const double rs = rad[i] + rad[j];
     bool contact = !(cut_x && std::abs(dx) > 0.5 * lx);
     double dy = 0.0, dz = 0.0, r2 = 0.0;
     if (contact) {
       dx = minimum_image(dx, lx, px);
-      dy = minimum_image(p_.y[i] - p_.y[j], ly, py);
-      dz = minimum_image(p_.z[i] - p_.z[j], lz, pz);
+      dy = minimum_image(y[i] - y[j], ly, py);
+      dz = minimum_image(z[i] - z[j], lz, pz);
       r2 = dx * dx + dy * dy + dz * dz;
       contact = r2 < rs * rs;
     }
     if (!contact) {
-      touching_[q] = 0;
-      shear_.sx[q] = shear_.sy[q] = shear_.sz[q] = 0.0;
+      // Zero force slots: the gather adds every listed pair without a branch.
+      touching[q] = 0;
+      sx[q] = sy[q] = sz[q] = 0.0;
+      ffx[q] = ffy[q] = ffz[q] = fcx[q] = fcy[q] = fcz[q] = 0.0;
       continue;
     }
     const double dist = std::sqrt(r2);
+    const double inv_dist = 1.0 / dist;
     ContactInput in;
     in.overlap = rs - dist;
     in.distance = dist;
-    in.r_i = p_.radius[i];
-    in.r_j = p_.radius[j];
-    in.m_i = p_.inv_mass[i] == 0.0 ? kInf : p_.mass[i];
-    in.m_j = p_.inv_mass[j] == 0.0 ? kInf : p_.mass[j];
-    in.n = Vec3(dx, dy, dz) / dist;
-    const Vec3 spin =
-        in.r_i * Vec3(p_.wx[i], p_.wy[i], p_.wz[i]) + in.r_j * Vec3(p_.wx[j], p_.wy[j], p_.wz[j]);
-    in.v_rel = Vec3(p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j]) - spin.cross(in.n);
-    Vec3 xi(shear_.sx[q], shear_.sy[q], shear_.sz[q]);
-    const ContactOutput out =
-        evaluate_contact_as<kNormal, kTangential>(laws_[p_.species[i]][p_.species[j]], in, xi, dt_);
-    shear_.sx[q] = xi.x();
-    shear_.sy[q] = xi.y();
-    shear_.sz[q] = xi.z();
+    in.r_i = rad[i];
+    in.r_j = rad[j];
+    in.n = Vec3(dx * inv_dist, dy * inv_dist, dz * inv_dist);
+    const Vec3 spin = in.r_i * Vec3(wx[i], wy[i], wz[i]) + in.r_j * Vec3(wx[j], wy[j], wz[j]);
+    in.v_rel = Vec3(vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]) - spin.cross(in.n);
+    // R* and m* from the stored inverses: the same values as 1/(1/r_i + 1/r_j)
+    // and 1/(1/m_i + 1/m_j) (1/m = 0 for a fixed partner), two divisions fewer.
+    const double r_eff = 1.0 / (inv_rad[i] + inv_rad[j]);
+    const double m_eff = 1.0 / (inv_m[i] + inv_m[j]);
+    Vec3 xi(sx[q], sy[q], sz[q]);
+    const ContactOutput out = evaluate_contact_reduced<kNormal, kTangential>(laws[species[i]][species[j]], in,
+                                                                             r_eff, m_eff, xi, dt);
+    sx[q] = xi.x();
+    sy[q] = xi.y();
+    sz[q] = xi.z();
     const Vec3 c = in.n.cross(out.f_tangential);
-    pfx_[q] = out.force.x();
-    pfy_[q] = out.force.y();
-    pfz_[q] = out.force.z();
-    pcx_[q] = c.x();
-    pcy_[q] = c.y();
-    pcz_[q] = c.z();
-    touching_[q] = 1;
+    ffx[q] = out.force.x();
+    ffy[q] = out.force.y();
+    ffz[q] = out.force.z();
+    fcx[q] = c.x();
+    fcy[q] = c.y();
+    fcz[q] = c.z();
+    touching[q] = 1;
     worst = std::max(worst, in.overlap / std::min(in.r_i, in.r_j));
   }
-  return worst;
 }
 
-void Engine::wall_contact(std::size_t i, int axis, double sign, double gap, PairShear& shear,
-                          std::size_t slot, double& fx, double& fy, double& fz, double& tx, double& ty,
-                          double& tz, double& worst) const {
+void Engine::wall_contact(std::size_t i, int axis, double sign, double gap, PairShear &shear,
+                          std::size_t slot, double &fx, double &fy, double &fz, double &tx, double &ty,
+                          double &tz, double &worst) const {
   const double r = p_.radius[i];
   if (gap >= r) {
     shear.sx[slot] = shear.sy[slot] = shear.sz[slot] = 0.0;
@@ -298,69 +359,97 @@ void Engine::wall_contact(std::size_t i, int axis, double sign, double gap, Pair
 void Engine::compute_forces(bool second_half_kick) {
   using io::NormalModel;
   using io::TangentialModel;
-  const PairLaw& any = laws_[0][0];  // the models are scene-wide: dispatch once per pass
-  double worst = 0.0;
-  if (any.normal == NormalModel::kHertz) {
-    worst = any.tangential == TangentialModel::kLiggghts
-                ? pair_pass<NormalModel::kHertz, TangentialModel::kLiggghts>()
-                : pair_pass<NormalModel::kHertz, TangentialModel::kLammps>();
-  } else {
-    worst = any.tangential == TangentialModel::kLiggghts
-                ? pair_pass<NormalModel::kHertzStiffness, TangentialModel::kLiggghts>()
-                : pair_pass<NormalModel::kHertzStiffness, TangentialModel::kLammps>();
-  }
-
-  // Gather: each particle sums its pairs in ascending pair order, so the
-  // result does not depend on the number of threads.
+  const PairLaw &any = laws_[0][0];  // the models are scene-wide: dispatch once per pass
+  const std::size_t np = list_.num_pairs();
+  // No-ops while the list stands: the arrays are reallocated only at rebuilds.
+  touching_.resize(np);
+  for (auto *v : {&pfx_, &pfy_, &pfz_, &pcx_, &pcy_, &pcz_}) v->resize(np);
+  // Gather (below): each particle sums its pairs in ascending pair order, so
+  // the result does not depend on the number of threads. Pairs not touching
+  // hold zeros, and x + 0 = x: the sum does not depend on which of them the
+  // list holds.
   const auto n = static_cast<std::ptrdiff_t>(p_.size());
-  const double lx = box_.length(0);
-#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= kParallelMinimum)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    if (p_.inv_mass[k] == 0.0) {
-      p_.fx[k] = p_.fy[k] = p_.fz[k] = p_.tx[k] = p_.ty[k] = p_.tz[k] = 0.0;
-      continue;
-    }
-    const double m = p_.mass[k], r = p_.radius[k];
-    double fx = m * gravity_.x(), fy = m * gravity_.y(), fz = m * gravity_.z();
-    double tx = 0.0, ty = 0.0, tz = 0.0;
-    for (std::uint32_t e = list_.incident_offsets[k]; e < list_.incident_offsets[k + 1]; ++e) {
-      const std::uint32_t code = list_.incident[e], q = code >> 1;
-      if (!touching_[q]) continue;
-      if (code & 1u) {
-        fx -= pfx_[q];
-        fy -= pfy_[q];
-        fz -= pfz_[q];
+  const double lx = box_.length(0), lox = box_.lo[0];
+  const double gx = gravity_.x(), gy = gravity_.y(), gz = gravity_.z();
+  const double h = 0.5 * dt_;
+  const std::uint32_t *__restrict inc_off = list_.incident_offsets.data(), *__restrict inc =
+                                                                               list_.incident.data();
+  const double *__restrict ffx = pfx_.data(), *__restrict ffy = pfy_.data(), *__restrict ffz = pfz_.data();
+  const double *__restrict fcx = pcx_.data(), *__restrict fcy = pcy_.data(), *__restrict fcz = pcz_.data();
+  const double *__restrict mass = p_.mass.data(), *__restrict rad = p_.radius.data();
+  const double *__restrict inv_m = p_.inv_mass.data(), *__restrict inv_i = p_.inv_inertia.data();
+  const double *__restrict px = p_.x.data(), *__restrict pz = p_.z.data();
+  double *__restrict out_fx = p_.fx.data(), *__restrict out_fy = p_.fy.data(),
+                     *__restrict out_fz = p_.fz.data();
+  double *__restrict out_tx = p_.tx.data(), *__restrict out_ty = p_.ty.data(),
+                     *__restrict out_tz = p_.tz.data();
+  double *__restrict vx = p_.vx.data(), *__restrict vy = p_.vy.data(), *__restrict vz = p_.vz.data();
+  double *__restrict wx = p_.wx.data(), *__restrict wy = p_.wy.data(), *__restrict wz = p_.wz.data();
+  double *__restrict wsx = wall_shear_.sx.data(), *__restrict wsy = wall_shear_.sy.data(),
+                     *__restrict wsz = wall_shear_.sz.data();
+  const bool backing = backing_wall_, sides = side_walls_;
+  double worst = 0.0;
+  // One parallel region for the pair pass and the gather (one fork/join per
+  // force evaluation); the implicit barrier of the pair loop separates them.
+#pragma omp parallel reduction(max : worst) if (n >= kParallelMinimum)
+  {
+    if (any.normal == NormalModel::kHertz) {
+      if (any.tangential == TangentialModel::kLiggghts) {
+        pair_pass<NormalModel::kHertz, TangentialModel::kLiggghts>(worst);
       } else {
-        fx += pfx_[q];
-        fy += pfy_[q];
-        fz += pfz_[q];
+        pair_pass<NormalModel::kHertz, TangentialModel::kLammps>(worst);
       }
-      tx -= r * pcx_[q];
-      ty -= r * pcy_[q];
-      tz -= r * pcz_[q];
+    } else if (any.tangential == TangentialModel::kLiggghts) {
+      pair_pass<NormalModel::kHertzStiffness, TangentialModel::kLiggghts>(worst);
+    } else {
+      pair_pass<NormalModel::kHertzStiffness, TangentialModel::kLammps>(worst);
     }
-    const auto i = static_cast<std::size_t>(k);
-    if (backing_wall_) {
-      wall_contact(i, 2, 1.0, p_.z[k], wall_shear_, i, fx, fy, fz, tx, ty, tz, worst);
-    }
-    if (side_walls_) {
-      wall_contact(i, 0, 1.0, p_.x[k] - box_.lo[0], side_shear_lo_, i, fx, fy, fz, tx, ty, tz, worst);
-      wall_contact(i, 0, -1.0, box_.lo[0] + lx - p_.x[k], side_shear_hi_, i, fx, fy, fz, tx, ty, tz, worst);
-    }
-    p_.fx[k] = fx;
-    p_.fy[k] = fy;
-    p_.fz[k] = fz;
-    p_.tx[k] = tx;
-    p_.ty[k] = ty;
-    p_.tz[k] = tz;
-    if (second_half_kick) {  // here, not in a loop of its own: one fork/join fewer
-      const double im = 0.5 * dt_ * p_.inv_mass[k], ii = 0.5 * dt_ * p_.inv_inertia[k];
-      p_.vx[k] += im * fx;
-      p_.vy[k] += im * fy;
-      p_.vz[k] += im * fz;
-      p_.wx[k] += ii * tx;
-      p_.wy[k] += ii * ty;
-      p_.wz[k] += ii * tz;
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      if (inv_m[k] == 0.0) {
+        out_fx[k] = out_fy[k] = out_fz[k] = out_tx[k] = out_ty[k] = out_tz[k] = 0.0;
+        continue;
+      }
+      const double m = mass[k], r = rad[k];
+      double fx = m * gx, fy = m * gy, fz = m * gz;
+      double tx = 0.0, ty = 0.0, tz = 0.0;
+      for (std::uint32_t e = inc_off[k]; e < inc_off[k + 1]; ++e) {
+        const std::uint32_t code = inc[e], q = code >> 1;
+        const double sign = (code & 1u) ? -1.0 : 1.0;  // x + (-1 y) is x - y exactly
+        fx += sign * ffx[q];
+        fy += sign * ffy[q];
+        fz += sign * ffz[q];
+        tx -= r * fcx[q];
+        ty -= r * fcy[q];
+        tz -= r * fcz[q];
+      }
+      const auto i = static_cast<std::size_t>(k);
+      if (backing) {
+        if (pz[k] < r) {
+          wall_contact(i, 2, 1.0, pz[k], wall_shear_, i, fx, fy, fz, tx, ty, tz, worst);
+        } else {
+          wsx[k] = wsy[k] = wsz[k] = 0.0;
+        }
+      }
+      if (sides) {
+        wall_contact(i, 0, 1.0, px[k] - lox, side_shear_lo_, i, fx, fy, fz, tx, ty, tz, worst);
+        wall_contact(i, 0, -1.0, lox + lx - px[k], side_shear_hi_, i, fx, fy, fz, tx, ty, tz, worst);
+      }
+      out_fx[k] = fx;
+      out_fy[k] = fy;
+      out_fz[k] = fz;
+      out_tx[k] = tx;
+      out_ty[k] = ty;
+      out_tz[k] = tz;
+      if (second_half_kick) {  // here, not in a loop of its own: one fork/join fewer
+        const double a = h * inv_m[k], b = h * inv_i[k];
+        vx[k] += a * fx;
+        vy[k] += a * fy;
+        vz[k] += a * fz;
+        wx[k] += b * tx;
+        wy[k] += b * ty;
+        wz[k] += b * tz;
+      }
     }
   }
   if (worst > scene_.max_overlap) check_overlap(worst);
@@ -457,14 +546,14 @@ void Engine::check_state() {
   if (flowing_) steady_just_detected_ = steady_.add(time(), ke);
 }
 
-void Engine::fail(const std::string& what, std::size_t i, int partner_species) const {
+void Engine::fail(const std::string &what, std::size_t i, int partner_species) const {
   const int s = p_.species[i];
   // The pair type to blame: the given one, else the stiffest (shortest
   // contact) pair the particle's species takes part in.
   std::string pair;
   double contact_time = kInf;
   const std::string own = io::kSpeciesNames[s];
-  for (const auto& pt : report_.pairs) {
+  for (const auto &pt : report_.pairs) {
     const auto dash = pt.pair.find('-');
     const bool involves = pt.pair.substr(0, dash) == own || pt.pair.substr(dash + 1) == own;
     if (partner_species >= 0) {
@@ -496,6 +585,12 @@ void Engine::fail(const std::string& what, std::size_t i, int partner_species) c
   throw StabilityError(msg.str(), p_.id[i], pair, suggested);
 }
 
+std::size_t Engine::num_contacts() const {
+  std::size_t n = 0;
+  for (auto t : touching_) n += t;
+  return n;
+}
+
 double Engine::kinetic_energy() const {
   double ke = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
@@ -513,7 +608,7 @@ io::Frame Engine::frame() const {
   f.time = time();
   f.box = box_;
   f.has_angular_velocity = true;
-  io::ParticleArrays& a = f.particles;
+  io::ParticleArrays &a = f.particles;
   a.id = p_.id;
   a.species = p_.species;
   a.radius = p_.radius;
@@ -560,15 +655,15 @@ std::string Engine::state_text() const {
   return out.str();
 }
 
-void Engine::restore_state(const std::string& text) {
+void Engine::restore_state(const std::string &text) {
   std::istringstream in(text);
-  auto expect = [&](const char* key) {
+  auto expect = [&](const char *key) {
     std::string k;
     if (!(in >> k) || k != key) {
       throw std::runtime_error(std::string("checkpoint: engine state lacks '") + key + "'");
     }
   };
-  auto read_hex = [&](const char* key) {
+  auto read_hex = [&](const char *key) {
     expect(key);
     std::string v;
     in >> v;
@@ -599,7 +694,7 @@ void Engine::restore_state(const std::string& text) {
   }
   for (std::size_t i = 0; i < n; ++i) {
     std::string v[6];
-    for (auto& s : v) in >> s;
+    for (auto &s : v) in >> s;
     if (!in) throw std::runtime_error("checkpoint: engine state forces are truncated");
     p_.fx[i] = parse_hex_double(v[0]);
     p_.fy[i] = parse_hex_double(v[1]);

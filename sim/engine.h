@@ -82,6 +82,8 @@ class Engine {
   const io::Box& box() const { return box_; }
   const NeighborList& neighbors() const { return list_; }
   std::size_t num_rebuilds() const { return rebuilds_; }
+  // Pairs of the list touching at the last force evaluation (walls excluded).
+  std::size_t num_contacts() const;
   const TimestepReport& timestep_report() const { return report_; }
   const PairLaw& law(int a, int b) const { return laws_[a][b]; }
   // When steady state began (flow time, tau), once detected.
@@ -95,7 +97,7 @@ class Engine {
   // Forces and torques; with second_half_kick also v += dt/2 F/m, w += dt/2 T/I.
   void compute_forces(bool second_half_kick);
   template <io::NormalModel kNormal, io::TangentialModel kTangential>
-  double pair_pass();  // per-pair forces into the pair arrays; returns the worst overlap ratio
+  void pair_pass(double& worst);  // per-pair forces into the pair arrays; worst overlap ratio into `worst`
   void wall_contact(std::size_t i, int axis, double sign, double gap, PairShear& shear, std::size_t slot,
                     double& fx, double& fy, double& fz, double& tx, double& ty, double& tz,
                     double& worst) const;

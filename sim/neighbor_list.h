@@ -60,6 +60,10 @@ class RebuildTrigger {
     const double dz = minimum_image(p.z[i] - z0_[i], box.length(2), box.periodic[2]);
     return dx * dx + dy * dy + dz * dz > 0.25 * skin * skin;
   }
+  // Positions at the last reset(), for loops that test many particles at once.
+  const double* x0() const { return x0_.data(); }
+  const double* y0() const { return y0_.data(); }
+  const double* z0() const { return z0_.data(); }
 
  private:
   std::vector<double> x0_, y0_, z0_;

@@ -18,6 +18,7 @@ struct Particles {
   std::vector<std::int64_t> id;
   std::vector<std::int32_t> species;
   std::vector<double> radius;
+  std::vector<double> inv_radius;   // 1 / radius (the contact law's R* without divisions)
   std::vector<double> mass;         // m_p; for fixed particles the material mass (output only)
   std::vector<double> inv_mass;     // 0 for fixed (bed) particles
   std::vector<double> inv_inertia;  // 1 / (2/5 m r^2), 0 for fixed particles
@@ -32,7 +33,7 @@ struct Particles {
   void resize(std::size_t n) {
     id.resize(n);
     species.resize(n);
-    for (auto* v : {&radius, &mass, &inv_mass, &inv_inertia, &x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx,
+    for (auto* v : {&radius, &inv_radius, &mass, &inv_mass, &inv_inertia, &x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx,
                     &fy, &fz, &tx, &ty, &tz}) {
       v->resize(n);
     }

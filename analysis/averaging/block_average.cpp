@@ -51,24 +51,22 @@ BlockEstimate BlockAverager::estimate() const {
     e.plateau = true;
     return e;
   }
+  // Levels with fewer than 4 blocks give no usable SE; the reported SE is
+  // the largest up to the chosen level (never below SE_0: conservative when
+  // the series is anti-correlated and pairs of blocks happen to agree).
   const double n = static_cast<double>(e.n);
-  for (std::size_t l = 0; l < levels.size(); ++l) {
+  double largest = 0;
+  for (std::size_t l = 0; l < levels.size() && levels[l].n_blocks >= 4; ++l) {
+    largest = std::max(largest, levels[l].std_error);
+    e.std_error = largest;
+    e.level = static_cast<int>(l);
     const double ratio = levels[l].std_error / se0;
     if (std::pow(static_cast<double>(levels[l].block_size), 3) > 2 * n * std::pow(ratio, 4)) {
       e.plateau = true;
-      e.level = static_cast<int>(l);
-      e.std_error = levels[l].std_error;
       break;
     }
   }
-  if (!e.plateau) {
-    for (std::size_t l = 0; l < levels.size(); ++l) {
-      if (levels[l].n_blocks >= 4 && levels[l].std_error >= e.std_error) {
-        e.std_error = levels[l].std_error;
-        e.level = static_cast<int>(l);
-      }
-    }
-  }
+  if (e.std_error == 0) e.std_error = se0;  // fewer than 4 samples
   e.tau_int = std::max(0.0, 0.5 * (std::pow(e.std_error / se0, 2) - 1));
   return e;
 }

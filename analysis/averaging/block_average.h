@@ -6,7 +6,8 @@
 // error SE_l = sqrt(var_l / n_l) rises with l and plateaus once blocks exceed
 // the correlation time. The plateau level is the smallest l with
 // 2^(3l) > 2 N (SE_l / SE_0)^4 (Lee, Kent, Foulkes et al., PRE 83:066706, 2011;
-// the pyblock rule). The statistical inefficiency g = (SE / SE_0)^2 = 1 + 2 tau_int
+// the pyblock rule), among levels with at least 4 blocks; the reported SE is
+// the largest SE_l up to that level. The statistical inefficiency g = (SE / SE_0)^2 = 1 + 2 tau_int
 // gives the integrated autocorrelation time, in samples.
 #pragma once
 
@@ -17,11 +18,11 @@ namespace powderflow::analysis {
 
 struct BlockEstimate {
   double mean = 0;
-  double std_error = 0;  // plateau standard error of the mean
+  double std_error = 0;  // standard error of the mean (see below)
   double tau_int = 0;    // integrated autocorrelation time, samples (>= 0)
   std::int64_t n = 0;    // samples
-  bool plateau = false;  // false: no level met the rule; std_error is then the
-                         // largest SE over levels with >= 4 blocks (an underestimate is possible)
+  bool plateau = false;  // false: no level with >= 4 blocks met the rule; std_error
+                         // is then the largest SE over those levels (possibly an underestimate)
   int level = 0;         // chosen level (block size 2^level)
 };
 

@@ -9,7 +9,8 @@ namespace powderflow::analysis {
 
 SteadyState detect_steady_state(const std::vector<double>& time, const std::vector<double>& kinetic_energy,
                                 const SteadyStateParams& params) {
-  if (time.size() != kinetic_energy.size()) throw std::invalid_argument("time and KE series differ in length");
+  if (time.size() != kinetic_energy.size())
+    throw std::invalid_argument("time and KE series differ in length");
   if (!(params.window > 0) || !(params.tolerance > 0)) {
     throw std::invalid_argument("steady-state window and tolerance must be > 0");
   }

@@ -11,8 +11,8 @@ namespace {
 // Particles of one size class binned in a regular grid (CSR: start/members).
 class CellGrid {
  public:
-  CellGrid(const std::vector<std::int32_t>& subset, const std::array<const double*, 3>& pos, const io::Box& box,
-           double min_cell) {
+  CellGrid(const std::vector<std::int32_t>& subset, const std::array<const double*, 3>& pos,
+           const io::Box& box, double min_cell) {
     if (subset.empty()) {
       start_.assign(2, 0);
       return;
@@ -76,14 +76,17 @@ class CellGrid {
     const int x_lo = wrap(0, range[0][0]), x_span = range[0][1] - range[0][0];
     const int n_segments = x_lo + x_span < n_[0] ? 1 : 2;
     const std::array<std::array<int, 2>, 2> segments = {
-        std::array<int, 2>{x_lo, std::min(x_lo + x_span, n_[0] - 1)}, std::array<int, 2>{0, x_lo + x_span - n_[0]}};
+        std::array<int, 2>{x_lo, std::min(x_lo + x_span, n_[0] - 1)},
+        std::array<int, 2>{0, x_lo + x_span - n_[0]}};
     for (int iz = range[2][0]; iz <= range[2][1]; ++iz) {
       const int cz = wrap(2, iz);
       for (int iy = range[1][0]; iy <= range[1][1]; ++iy) {
         const auto row = static_cast<std::size_t>(flat(0, wrap(1, iy), cz));
         for (int s = 0; s < n_segments; ++s) {
-          const auto end = start_[row + static_cast<std::size_t>(segments[static_cast<std::size_t>(s)][1]) + 1];
-          for (auto m = start_[row + static_cast<std::size_t>(segments[static_cast<std::size_t>(s)][0])]; m < end; ++m) {
+          const auto end =
+              start_[row + static_cast<std::size_t>(segments[static_cast<std::size_t>(s)][1]) + 1];
+          for (auto m = start_[row + static_cast<std::size_t>(segments[static_cast<std::size_t>(s)][0])];
+               m < end; ++m) {
             f(members_[static_cast<std::size_t>(m)]);
           }
         }
@@ -96,9 +99,10 @@ class CellGrid {
     const auto k = static_cast<std::size_t>(a);
     return std::clamp(static_cast<int>(std::floor((x - origin_[k]) / cell_[k])), 0, n_[k] - 1);
   }
+  // Query ranges stay within (-n, 2n): one conditional, no division.
   int wrap(int a, int c) const {
     const int n = n_[static_cast<std::size_t>(a)];
-    return ((c % n) + n) % n;
+    return c < 0 ? c + n : (c >= n ? c - n : c);
   }
   std::int32_t flat(int cx, int cy, int cz) const { return (cz * n_[1] + cy) * n_[0] + cx; }
 
@@ -115,7 +119,8 @@ ContactResult compute_contacts(const io::Frame& frame, const ContactParams& para
   const auto& box = frame.box;
   const auto n = static_cast<std::int32_t>(p.size());
   for (const auto s : p.species) {
-    if (s < 0 || s >= io::kNumSpecies) throw std::invalid_argument("species code " + std::to_string(s) + " out of range");
+    if (s < 0 || s >= io::kNumSpecies)
+      throw std::invalid_argument("species code " + std::to_string(s) + " out of range");
   }
   double eps_max = 0;
   for (const double e : params.gap_tolerances) {
@@ -233,7 +238,8 @@ ContactResult compute_contacts(const io::Frame& frame, const ContactParams& para
       const auto si = static_cast<std::size_t>(p.species[i]), sj = static_cast<std::size_t>(p.species[j]);
       const double scale = std::min(p.radius[i], p.radius[j]);
       for (std::size_t e = 0; e < params.gap_tolerances.size(); ++e) {
-        if (c.gap[k] < params.gap_tolerances[e] * scale) ++result.count_within[e][std::min(si, sj)][std::max(si, sj)];
+        if (c.gap[k] < params.gap_tolerances[e] * scale)
+          ++result.count_within[e][std::min(si, sj)][std::max(si, sj)];
       }
       if (c.gap[k] < 0) {
         ++result.count[std::min(si, sj)][std::max(si, sj)];

@@ -41,7 +41,9 @@ struct ContactResult {
   std::vector<std::array<std::int32_t, io::kNumSpecies>> coordination;
   PairList pairs;
 
-  std::int64_t n(int a, int b) const { return count[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)]; }
+  std::int64_t n(int a, int b) const {
+    return count[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
+  }
 };
 
 // Throws std::invalid_argument if a periodic box length is below twice the

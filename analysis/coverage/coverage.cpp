@@ -43,7 +43,7 @@ class UnionFind {
 struct Vertex {
   V3 p;
   int out_circle = -1, in_circle = -1;  // circles of the leaving / arriving boundary arc
-  int next = -1;                         // next vertex along the boundary
+  int next = -1;                        // next vertex along the boundary
 };
 
 constexpr CapUnion kDegenerateUnion{std::numeric_limits<double>::quiet_NaN(), true};
@@ -83,9 +83,9 @@ CapUnion cap_union_exact(const std::vector<Cap>& caps) {
       const double theta = std::acos(std::clamp(cos_theta, -1.0, 1.0));
       const double sum = caps[a].angle + caps[b].angle;
       const double diff = caps[a].angle - caps[b].angle;
-      if (theta >= sum + kDegenerate) continue;  // disjoint
+      if (theta >= sum + kDegenerate) continue;                          // disjoint
       if (std::abs(theta - sum) < kDegenerate) return kDegenerateUnion;  // touching circles
-      if (theta <= -diff - kDegenerate) {  // a inside b
+      if (theta <= -diff - kDegenerate) {                                // a inside b
         removed[a] = 1;
         continue;
       }
@@ -126,7 +126,7 @@ CapUnion cap_union_exact(const std::vector<Cap>& caps) {
 
   // 3. Boundary vertices: circle crossings not inside a third cap.
   std::vector<Vertex> vertices;
-  std::vector<std::vector<std::pair<double, int>>> on_circle(k);  // (azimuth, vertex)
+  std::vector<std::vector<std::pair<double, int>>> on_circle(k);  // (pseudo-azimuth, vertex)
   std::vector<std::array<V3, 2>> basis(k);
   for (std::size_t a = 0; a < k; ++a) {
     const V3& u = caps[a].axis;
@@ -134,8 +134,13 @@ CapUnion cap_union_exact(const std::vector<Cap>& caps) {
     basis[a][0] = normalized(cross(u, helper));
     basis[a][1] = cross(u, basis[a][0]);
   }
-  const auto azimuth = [&](std::size_t a, const V3& point) {
-    return std::atan2(dot(point, basis[a][1]), dot(point, basis[a][0]));
+  // Orders points on circle a like their azimuth about the axis, without
+  // atan2: the "diamond angle" in [0, 4), monotone in the azimuth.
+  const auto pseudo_azimuth = [&](std::size_t a, const V3& point) {
+    const double x = dot(point, basis[a][0]), y = dot(point, basis[a][1]);
+    const double d = std::abs(x) + std::abs(y);
+    if (y >= 0) return x >= 0 ? y / d : 1 - x / d;
+    return x < 0 ? 2 - y / d : 3 + x / d;
   };
   for (const auto& [a, b] : active_pairs) {
     const V3 &ua = caps[a].axis, &ub = caps[b].axis;
@@ -156,8 +161,8 @@ CapUnion cap_union_exact(const std::vector<Cap>& caps) {
       if (state > 0) continue;
       const int v = static_cast<int>(vertices.size());
       vertices.push_back({point});
-      on_circle[a].emplace_back(azimuth(a, point), v);
-      on_circle[b].emplace_back(azimuth(b, point), v);
+      on_circle[a].emplace_back(pseudo_azimuth(a, point), v);
+      on_circle[b].emplace_back(pseudo_azimuth(b, point), v);
     }
   }
 
@@ -168,16 +173,16 @@ CapUnion cap_union_exact(const std::vector<Cap>& caps) {
   for (std::size_t a = 0; a < k; ++a) {
     if (removed[a]) continue;
     auto& list = on_circle[a];
-    const auto point_at = [&](double phi) {
+    // The point of circle a in the in-plane direction (x, y) of its basis.
+    const auto point_at = [&](double x, double y) {
       V3 point;
       for (int c = 0; c < 3; ++c) {
-        point[c] = cos_a[a] * caps[a].axis[c] +
-                   sin_a[a] * (std::cos(phi) * basis[a][0][c] + std::sin(phi) * basis[a][1][c]);
+        point[c] = cos_a[a] * caps[a].axis[c] + sin_a[a] * (x * basis[a][0][c] + y * basis[a][1][c]);
       }
       return point;
     };
     if (list.empty()) {
-      const int state = covered(point_at(0.0), a, a);
+      const int state = covered(point_at(1.0, 0.0), a, a);
       if (state < 0) return kDegenerateUnion;
       if (state == 0) {
         ++n_loops;
@@ -187,15 +192,33 @@ CapUnion cap_union_exact(const std::vector<Cap>& caps) {
     }
     if (list.size() % 2 != 0) return kDegenerateUnion;
     std::sort(list.begin(), list.end());
+    const auto in_plane = [&](int v) {
+      const V3& point = vertices[static_cast<std::size_t>(v)].p;
+      const double x = dot(point, basis[a][0]), y = dot(point, basis[a][1]);
+      const double n = std::hypot(x, y);
+      return std::array<double, 2>{x / n, y / n};
+    };
     for (std::size_t m = 0; m < list.size(); ++m) {
-      const auto& [phi0, v0] = list[m];
-      const auto& [phi1_raw, v1] = list[(m + 1) % list.size()];
-      const double phi1 = m + 1 < list.size() ? phi1_raw : phi1_raw + 2 * kPi;
-      const double span = phi1 - phi0;
-      if (span < kDegenerate) return kDegenerateUnion;
-      const int state = covered(point_at(phi0 + 0.5 * span), a, a);
+      const int v0 = list[m].second, v1 = list[(m + 1) % list.size()].second;
+      const auto q0 = in_plane(v0), q1 = in_plane(v1);
+      // sin and cos of the azimuth span from v0 to v1 (counter-clockwise).
+      const double sin_span = q0[0] * q1[1] - q0[1] * q1[0], cos_span = q0[0] * q1[0] + q0[1] * q1[1];
+      if (cos_span > 0 && std::abs(sin_span) < kDegenerate) return kDegenerateUnion;  // coinciding vertices
+      // Arc midpoint: along the bisector (span < pi), opposite it (span > pi),
+      // or perpendicular to q0 (span = pi).
+      std::array<double, 2> mid = {q0[0] + q1[0], q0[1] + q1[1]};
+      const double norm = std::hypot(mid[0], mid[1]);
+      if (norm > 1e-6) {
+        const double sign = sin_span >= 0 ? 1.0 : -1.0;
+        mid = {sign * mid[0] / norm, sign * mid[1] / norm};
+      } else {
+        mid = {-q0[1], q0[0]};
+      }
+      const int state = covered(point_at(mid[0], mid[1]), a, a);
       if (state < 0) return kDegenerateUnion;
       if (state > 0) continue;
+      double span = std::atan2(sin_span, cos_span);
+      if (span <= 0) span += 2 * kPi;
       curvature += cos_a[a] * span;
       auto& from = vertices[static_cast<std::size_t>(v0)];
       auto& to = vertices[static_cast<std::size_t>(v1)];
@@ -257,19 +280,22 @@ double cap_union_sampled(const std::vector<Cap>& caps, const SpherePoints& point
     const double c = std::cos(cap.angle);
     for (int i = k_lo; i <= k_hi; ++i) {
       const auto s = static_cast<std::size_t>(i);
-      if (points.x()[s] * cap.axis[0] + points.y()[s] * cap.axis[1] + points.z()[s] * cap.axis[2] >= c) hit[s] = 1;
+      if (points.x()[s] * cap.axis[0] + points.y()[s] * cap.axis[1] + points.z()[s] * cap.axis[2] >= c)
+        hit[s] = 1;
     }
   }
   return static_cast<double>(std::count(hit.begin(), hit.end(), 1)) / n;
 }
 
-CoverageResult compute_coverage(const io::Frame& frame, const ContactResult& contacts, const CoverageParams& params) {
+CoverageResult compute_coverage(const io::Frame& frame, const ContactResult& contacts,
+                                const CoverageParams& params) {
   const auto& p = frame.particles;
   const auto& box = frame.box;
   double reach = 0;
   for (const double e : contacts.gap_tolerances) reach = std::max(reach, e);
   if (params.contact_tolerance > reach) {
-    throw std::invalid_argument("coverage contact tolerance exceeds the contact pair list's largest gap tolerance");
+    throw std::invalid_argument(
+        "coverage contact tolerance exceeds the contact pair list's largest gap tolerance");
   }
   if (params.histogram_bins < 1) throw std::invalid_argument("coverage histogram needs at least one bin");
 
@@ -298,7 +324,8 @@ CoverageResult compute_coverage(const io::Frame& frame, const ContactResult& con
   std::vector<std::int32_t> coat_of(coat.size());
   {
     std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
-    for (const auto& [s, j] : coat) coat_of[static_cast<std::size_t>(fill[static_cast<std::size_t>(s)]++)] = j;
+    for (const auto& [s, j] : coat)
+      coat_of[static_cast<std::size_t>(fill[static_cast<std::size_t>(s)]++)] = j;
   }
 
   result.coverage.assign(n_bulk, 0.0);
@@ -320,7 +347,8 @@ CoverageResult compute_coverage(const io::Frame& frame, const ContactResult& con
                       minimum_image(p.z[j] - p.z[i], box.length(2), box.periodic[2])};
         const double dist = std::sqrt(dot(d, d));
         if (!(dist > 0)) continue;  // concentric: no direction, no shadow
-        caps.push_back({{d[0] / dist, d[1] / dist, d[2] / dist}, std::asin(std::min(1.0, p.radius[j] / dist))});
+        caps.push_back(
+            {{d[0] / dist, d[1] / dist, d[2] / dist}, std::asin(std::min(1.0, p.radius[j] / dist))});
       }
       result.n_caps[s] = static_cast<std::int32_t>(caps.size());
       if (params.method == CoverageMethod::kSampled) {

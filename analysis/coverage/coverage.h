@@ -79,6 +79,7 @@ struct CoverageResult {
 
 // Needs the frame's contact pairs (compute_contacts). Throws
 // std::invalid_argument for a contact_tolerance beyond the pair list's reach.
-CoverageResult compute_coverage(const io::Frame& frame, const ContactResult& contacts, const CoverageParams& params);
+CoverageResult compute_coverage(const io::Frame& frame, const ContactResult& contacts,
+                                const CoverageParams& params);
 
 }  // namespace powderflow::analysis

@@ -49,7 +49,8 @@ PackingProfile compute_packing(const io::Frame& frame, const SlabGrid& grid) {
       out.phi[s][static_cast<std::size_t>(b)] += sphere_slab_volume(a, z0, grid.lower(b), grid.lower(b + 1));
     }
     // Outside = the caps below z_lo and above z_top, exactly.
-    out.volume_outside[s] += sphere_slab_volume(a, z0, -INFINITY, grid.z_lo) + sphere_slab_volume(a, z0, z_top, INFINITY);
+    out.volume_outside[s] +=
+        sphere_slab_volume(a, z0, -INFINITY, grid.z_lo) + sphere_slab_volume(a, z0, z_top, INFINITY);
   }
   const double slab = out.area * grid.bin_width;
   out.phi_mobile.assign(n_bins, 0.0);

@@ -36,7 +36,7 @@ struct PackingProfile {
   double area = 0;  // L_x L_y, d_p^2
   // phi[s][b]: solid fraction of species s (bulk, lubricant, bed) in bin b.
   std::array<std::vector<double>, io::kNumSpecies> phi;
-  std::vector<double> phi_mobile;  // bulk + lubricant: the bed is reported apart
+  std::vector<double> phi_mobile;                        // bulk + lubricant: the bed is reported apart
   std::array<double, io::kNumSpecies> volume{};          // total solid volume per species, d_p^3
   std::array<double, io::kNumSpecies> volume_outside{};  // of it, outside the grid
 };

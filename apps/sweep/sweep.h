@@ -68,8 +68,8 @@ void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases);
 // (case.json), for the report. Throws if the case has not been analysed.
 struct CaseResult {
   const Case* c = nullptr;
-  io::Json summary;    // analysis/summary.json
-  io::Json case_info;  // case.json
+  io::Json summary;     // analysis/summary.json
+  io::Json case_info;   // case.json
   bool steady = false;  // false: averaged over the last half of the run
 };
 CaseResult load_result(const Case& c);

@@ -17,8 +17,8 @@ inline io::Frame empty_frame(double lx, double ly, double lz, bool periodic_z = 
 }
 
 // Appends one particle; mass from density 6/pi (m = 1 for d = 1) unless given.
-inline std::size_t add_particle(io::Frame& f, int species, double r, double x, double y, double z, double vx = 0,
-                                double vy = 0, double vz = 0, double mass = -1) {
+inline std::size_t add_particle(io::Frame& f, int species, double r, double x, double y, double z,
+                                double vx = 0, double vy = 0, double vz = 0, double mass = -1) {
   auto& p = f.particles;
   const std::size_t k = p.size();
   p.resize(k + 1);
@@ -43,7 +43,8 @@ inline io::Frame cubic_lattice(int n, int m, double a, double r, bool periodic_z
   f.box.hi[2] = z0 + m * a;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      for (int k = 0; k < m; ++k) add_particle(f, io::kBulk, r, (i + 0.5) * a, (j + 0.5) * a, z0 + (k + 0.5) * a);
+      for (int k = 0; k < m; ++k)
+        add_particle(f, io::kBulk, r, (i + 0.5) * a, (j + 0.5) * a, z0 + (k + 0.5) * a);
   return f;
 }
 

@@ -1,9 +1,9 @@
+#include "analysis/averaging/block_average.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
-
-#include "analysis/averaging/block_average.h"
 
 namespace powderflow::analysis {
 namespace {
@@ -49,6 +49,18 @@ TEST(BlockAverage, UncorrelatedSeriesHasTauNearZero) {
   EXPECT_NEAR(e.mean, 3.0, 5 * 2.0 / std::sqrt(n));
   EXPECT_NEAR(e.std_error, 2.0 / std::sqrt(n), 0.2 * 2.0 / std::sqrt(n));
   EXPECT_LT(e.tau_int, 0.5);
+}
+
+TEST(BlockAverage, AntiCorrelatedSeriesKeepsTheNaiveError) {
+  // 0, 1, 0, 1, ...: every block of 2 averages to 0.5 (SE_1 = 0); the
+  // reported error must not collapse below SE_0 = sqrt(0.25 n / (n - 1) / n).
+  BlockAverager avg;
+  const int n = 64;
+  for (int t = 0; t < n; ++t) avg.add(t % 2);
+  const auto e = avg.estimate();
+  EXPECT_EQ(e.mean, 0.5);
+  EXPECT_NEAR(e.std_error, std::sqrt(0.25 / (n - 1)), 1e-12);
+  EXPECT_EQ(e.tau_int, 0.0);
 }
 
 TEST(BlockAverage, ConstantAndTinySeries) {

@@ -26,7 +26,8 @@ fs::path scratch(const std::string& name) {
 }
 
 int analyze(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(POWDERFLOW_BINARY) + " analyze " + args + " > " + log.string() + " 2>&1";
+  const std::string cmd =
+      std::string(POWDERFLOW_BINARY) + " analyze " + args + " > " + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -38,7 +39,9 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
-io::Json summary(const fs::path& dir) { return io::Json::parse(read_text(dir / "summary.json"), "summary.json"); }
+io::Json summary(const fs::path& dir) {
+  return io::Json::parse(read_text(dir / "summary.json"), "summary.json");
+}
 
 double at(const io::Json& j, std::initializer_list<const char*> path) {
   const io::Json* v = &j;
@@ -56,7 +59,8 @@ fs::path write_lattice_dump(const fs::path& dir) {
   std::ostringstream out;
   out.precision(17);
   for (int k = 0; k < 60; ++k) {
-    out << "ITEM: TIMESTEP\n" << 1000 * k << "\nITEM: NUMBER OF ATOMS\n48\nITEM: BOX BOUNDS pp pp ff\n0 4\n0 4\n0 3\n"
+    out << "ITEM: TIMESTEP\n"
+        << 1000 * k << "\nITEM: NUMBER OF ATOMS\n48\nITEM: BOX BOUNDS pp pp ff\n0 4\n0 4\n0 3\n"
         << "ITEM: ATOMS id type x y z vx vy vz radius\n";
     int id = 1;
     for (int i = 0; i < 4; ++i)
@@ -76,11 +80,13 @@ TEST(AnalyzeCommand, SteadyWindowContactsAndFlowRateOfALattice) {
   const auto dir = scratch("lattice");
   const auto dump = write_lattice_dump(dir);
   const auto out = dir / "out";
-  ASSERT_EQ(analyze(dump.string() + " --out " + out.string() + " --steady-window 0.2 --instants 11 --species-map 1=bulk",
+  ASSERT_EQ(analyze(dump.string() + " --out " + out.string() +
+                        " --steady-window 0.2 --instants 11 --species-map 1=bulk",
                     dir / "log"),
             0)
       << read_text(dir / "log");
-  EXPECT_NE(read_text(dir / "log").find("that frame is dropped"), std::string::npos) << read_text(dir / "log");
+  EXPECT_NE(read_text(dir / "log").find("that frame is dropped"), std::string::npos)
+      << read_text(dir / "log");
   const auto s = summary(out);
   EXPECT_EQ(at(s, {"frames_total"}), 60);
   EXPECT_EQ(at(s, {"instants"}), 11);
@@ -94,12 +100,16 @@ TEST(AnalyzeCommand, SteadyWindowContactsAndFlowRateOfALattice) {
   // Q = sum V v_x / L_x for v_x = 1 in the steady window.
   const double q = 48 * 4.0 / 3 * kPi * std::pow(0.5005, 3) / 4;
   EXPECT_NEAR(at(s, {"flow", "flow_rate_bulk", "mean"}), q, 1e-12 * q);
+  EXPECT_NEAR(at(s, {"flow", "mean_velocity_bulk", "mean"}), 1.0, 1e-12);
+  EXPECT_NEAR(at(s, {"window", "travel_d_p"}), 0.59 - 0.1, 1e-12);
   // Kinetic energy, masses from density 6/pi: 48 * 0.5 * m * 1.
   EXPECT_NEAR(at(s, {"kinetic_energy", "translational", "mean"}), 24 * std::pow(0.5005 / 0.5, 3), 1e-9);
 
   // Against itself as reference: Q / Q0 = 1.
   const auto again = dir / "again";
-  ASSERT_EQ(analyze(dump.string() + " --out " + again.string() + " --all --reference " + out.string(), dir / "log2"), 0)
+  ASSERT_EQ(analyze(dump.string() + " --out " + again.string() + " --all --reference " + out.string(),
+                    dir / "log2"),
+            0)
       << read_text(dir / "log2");
   const auto r = summary(again);
   // --all also averages the 10 fast frames: Q = q (10 * 2 + 50 * 1) / 60.
@@ -155,7 +165,8 @@ TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
 TEST(AnalyzeCommand, RealLiggghtsDumpAndErrors) {
   const auto dir = scratch("errors");
   const std::string data = std::string(POWDERFLOW_SOURCE_DIR) + "/tests/data/liggghts/dump.tiny.gz";
-  ASSERT_EQ(analyze(data + " --out " + (dir / "tiny").string() + " --all --dt 1e-4 --contacts", dir / "log"), 0)
+  ASSERT_EQ(analyze(data + " --out " + (dir / "tiny").string() + " --all --dt 1e-4 --contacts", dir / "log"),
+            0)
       << read_text(dir / "log");
   const auto s = summary(dir / "tiny");
   EXPECT_EQ(at(s, {"frames_total"}), 4);

@@ -86,7 +86,8 @@ TEST(Contacts, MatchesBruteForceOnARandomBidisperseMixture) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
   auto f = empty_frame(4, 3, 6);
-  for (int k = 0; k < 60; ++k) add_particle(f, io::kBulk, 0.425 + 0.15 * u(rng), 4 * u(rng), 3 * u(rng), 6 * u(rng));
+  for (int k = 0; k < 60; ++k)
+    add_particle(f, io::kBulk, 0.425 + 0.15 * u(rng), 4 * u(rng), 3 * u(rng), 6 * u(rng));
   for (int k = 0; k < 3000; ++k) add_particle(f, io::kLubricant, 0.05, 4 * u(rng), 3 * u(rng), 6 * u(rng));
   add_particle(f, io::kLubricant, 0.05, -0.01, 3.02, 7.5);  // outside the box: wrapped in x, y
   ContactParams params;

@@ -22,9 +22,12 @@ double single(double angle) { return 0.5 * (1 - std::cos(angle)); }
 // axes theta apart, crossing circles), by Gauss-Bonnet on the lens: two arcs
 // of azimuth span 2 phi_i and two corners with exterior angle gamma.
 double lens_area(double a1, double a2, double theta) {
-  const double phi1 = std::acos((std::cos(a2) - std::cos(a1) * std::cos(theta)) / (std::sin(a1) * std::sin(theta)));
-  const double phi2 = std::acos((std::cos(a1) - std::cos(a2) * std::cos(theta)) / (std::sin(a2) * std::sin(theta)));
-  const double gamma = std::acos((std::cos(theta) - std::cos(a1) * std::cos(a2)) / (std::sin(a1) * std::sin(a2)));
+  const double phi1 =
+      std::acos((std::cos(a2) - std::cos(a1) * std::cos(theta)) / (std::sin(a1) * std::sin(theta)));
+  const double phi2 =
+      std::acos((std::cos(a1) - std::cos(a2) * std::cos(theta)) / (std::sin(a2) * std::sin(theta)));
+  const double gamma =
+      std::acos((std::cos(theta) - std::cos(a1) * std::cos(a2)) / (std::sin(a1) * std::sin(a2)));
   return 2 * kPi - 2 * phi1 * std::cos(a1) - 2 * phi2 * std::cos(a2) - 2 * gamma;
 }
 
@@ -58,7 +61,8 @@ TEST(CapUnion, DisjointCapsAdd) {
 }
 
 TEST(CapUnion, OverlappingCapsSubtractTheLens) {
-  for (const auto& [a1, a2, theta] : {std::array{0.3, 0.2, 0.4}, std::array{0.09, 0.09, 0.12}, std::array{1.0, 0.6, 1.2}}) {
+  for (const auto& [a1, a2, theta] :
+       {std::array{0.3, 0.2, 0.4}, std::array{0.09, 0.09, 0.12}, std::array{1.0, 0.6, 1.2}}) {
     const double lens = lens_area(a1, a2, theta);
     EXPECT_NEAR(lens, lens_area_quadrature(a1, a2, theta), 1e-8);
     const auto u = cap_union_exact({cap_at(0.7, 0.2, a1), cap_at(0.7 + theta, 0.2, a2)});
@@ -169,7 +173,8 @@ TEST(Coverage, ThresholdFractionsAndHistogram) {
   const double r_huge = 5.0, D_huge = 0.5 + r_huge - 1e-3;
   for (const auto& d : {std::array{1.0, 0.0, 0.0}, std::array{-1.0, 0.0, 0.0}, std::array{0.0, 1.0, 0.0},
                         std::array{0.0, -1.0, 0.0}, std::array{0.0, 0.0, 1.0}, std::array{0.0, 0.0, -1.0}}) {
-    testing::add_particle(f, io::kLubricant, r_huge, 10 + D_huge * d[0], 10 + D_huge * d[1], 10 + D_huge * d[2]);
+    testing::add_particle(f, io::kLubricant, r_huge, 10 + D_huge * d[0], 10 + D_huge * d[1],
+                          10 + D_huge * d[2]);
   }
   testing::add_particle(f, io::kBulk, 0.5, 2, 2, 2);
   const auto contacts = compute_contacts(f, {});

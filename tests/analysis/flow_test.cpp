@@ -18,14 +18,16 @@ io::Frame layered(int m, double (*vx_of_layer)(int)) {
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
       testing::add_particle(f, io::kBed, 0.5, i + 0.5, j + 0.5, 0.5);
-      for (int k = 0; k < m; ++k) testing::add_particle(f, io::kBulk, 0.5, i + 0.5, j + 0.5, k + 1.5, vx_of_layer(k));
+      for (int k = 0; k < m; ++k)
+        testing::add_particle(f, io::kBulk, 0.5, i + 0.5, j + 0.5, k + 1.5, vx_of_layer(k));
     }
   return f;
 }
 
 FlowResult flow_of(const io::Frame& f, double width) {
   const auto grid = make_slab_grid(0, f.box.hi[2] + 1, width);
-  return compute_flow(compute_packing(f, grid), compute_velocity_profile(f, grid), bed_top(f), f.box.length(1), {});
+  return compute_flow(compute_packing(f, grid), compute_velocity_profile(f, grid), bed_top(f),
+                      f.box.length(1), {});
 }
 
 TEST(Flow, PlugFlowRateSurfaceAndThickness) {

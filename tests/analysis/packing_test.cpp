@@ -48,17 +48,21 @@ TEST(Packing, FccInteriorBinsArePiOverThreeRootTwo) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
       for (int k = 0; k < m; ++k)
-        for (const auto& s : basis) testing::add_particle(f, io::kBulk, r, (i + s[0]) * a, (j + s[1]) * a, (k + s[2] + 0.1) * a);
+        for (const auto& s : basis)
+          testing::add_particle(f, io::kBulk, r, (i + s[0]) * a, (j + s[1]) * a, (k + s[2] + 0.1) * a);
   const auto p = compute_packing(f, make_slab_grid(0, m * a, a));
-  for (int b = 1; b < m - 1; ++b) EXPECT_NEAR(p.phi[io::kBulk][static_cast<std::size_t>(b)], kPi / (3 * std::sqrt(2.0)), 1e-12);
+  for (int b = 1; b < m - 1; ++b)
+    EXPECT_NEAR(p.phi[io::kBulk][static_cast<std::size_t>(b)], kPi / (3 * std::sqrt(2.0)), 1e-12);
 }
 
 TEST(Packing, VolumeIsConservedPerSpecies) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0, 1);
   auto f = testing::empty_frame(5, 5, 8);
-  for (int k = 0; k < 200; ++k) testing::add_particle(f, io::kBulk, 0.425 + 0.15 * u(rng), 5 * u(rng), 5 * u(rng), 8 * u(rng));
-  for (int k = 0; k < 2000; ++k) testing::add_particle(f, io::kLubricant, 0.05, 5 * u(rng), 5 * u(rng), 8 * u(rng));
+  for (int k = 0; k < 200; ++k)
+    testing::add_particle(f, io::kBulk, 0.425 + 0.15 * u(rng), 5 * u(rng), 5 * u(rng), 8 * u(rng));
+  for (int k = 0; k < 2000; ++k)
+    testing::add_particle(f, io::kLubricant, 0.05, 5 * u(rng), 5 * u(rng), 8 * u(rng));
   for (int k = 0; k < 25; ++k) testing::add_particle(f, io::kBed, 0.5, k % 5 + 0.5, k / 5 + 0.5, -0.2);
   const auto p = compute_packing(f, make_slab_grid(0, 7.5, 0.13));
   for (int s = 0; s < io::kNumSpecies; ++s) {

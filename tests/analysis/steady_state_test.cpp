@@ -1,8 +1,8 @@
+#include "analysis/averaging/steady_state.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "analysis/averaging/steady_state.h"
 
 namespace powderflow::analysis {
 namespace {

@@ -29,7 +29,9 @@ std::string write_temp(const std::string& name, const std::string& text) {
 
 // Written by LIGGGHTS 3.8 from tests/data/liggghts/in.tiny: 5 atoms, steps 0..300 every 100.
 TEST(LiggghtsDump, ReadsTheRealDumpInHeaderColumnOrder) {
-  const auto frames = read_liggghts_dump(kDataDir + "dump.tiny", {.time_step = 1e-4});
+  LiggghtsDumpOptions options;
+  options.time_step = 1e-4;  // the deck's timestep
+  const auto frames = read_liggghts_dump(kDataDir + "dump.tiny", options);
   ASSERT_EQ(frames.size(), 4u);
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const auto& f = frames[k];
@@ -73,7 +75,8 @@ TEST(LiggghtsDump, GzipAndSpeciesMapGiveTheSameFrames) {
   for (std::size_t k = 0; k < plain.size(); ++k) {
     EXPECT_EQ(plain[k].particles.x, gz[k].particles.x);
     EXPECT_EQ(plain[k].particles.vz, gz[k].particles.vz);
-    EXPECT_EQ(plain[k].particles.species, (std::vector<std::int32_t>{kBed, kBulk, kLubricant, kLubricant, kLubricant}));
+    EXPECT_EQ(plain[k].particles.species,
+              (std::vector<std::int32_t>{kBed, kBulk, kLubricant, kLubricant, kLubricant}));
   }
   EXPECT_EQ(first_liggghts_timestep(kDataDir + "dump.tiny.gz"), 0);
 }
@@ -114,12 +117,22 @@ void expect_error_at(const std::string& path, std::int64_t line, const std::stri
   }
 }
 
+TEST(LiggghtsDump, SkipsLammpsUnitsAndTimeItems) {
+  const auto path = write_temp(
+      "time", edited("ITEM: TIMESTEP\n100\n", "ITEM: UNITS\nlj\nITEM: TIME\n0.01\nITEM: TIMESTEP\n100\n"));
+  const auto frames = read_liggghts_dump(path);
+  ASSERT_EQ(frames.size(), 4u);
+  EXPECT_EQ(frames[1].step, 100);
+}
+
 TEST(LiggghtsDump, MalformedLinesNameFileAndLine) {
   // Line 12 is atom 3 of the first frame.
-  expect_error_at(write_temp("nonnumeric", edited("0.050000000000000003 3 2 0.25", "0.050000000000000003 3 2 fast")),
-                  12, "expected a number for vx, found 'fast'");
-  expect_error_at(write_temp("columns", edited("0.050000000000000003 3 2 0.25 0 0 ", "0.050000000000000003 3 2 0.25 0 ")),
-                  12, "expected 12 values per atom line, found 11");
+  expect_error_at(
+      write_temp("nonnumeric", edited("0.050000000000000003 3 2 0.25", "0.050000000000000003 3 2 fast")), 12,
+      "expected a number for vx, found 'fast'");
+  expect_error_at(
+      write_temp("columns", edited("0.050000000000000003 3 2 0.25 0 0 ", "0.050000000000000003 3 2 0.25 0 ")),
+      12, "expected 12 values per atom line, found 11");
   expect_error_at(write_temp("missing", edited("ITEM: ATOMS radius id", "ITEM: ATOMS size id")), 9,
                   "missing required column(s): radius");
   expect_error_at(write_temp("item", edited("ITEM: NUMBER OF ATOMS", "ITEM: ATOM COUNT")), 3,
@@ -141,7 +154,8 @@ TEST(LiggghtsDump, TruncatedLastFrameIsDroppedWithAWarning) {
     int n = 0;
     while (reader.next(f)) ++n;
     EXPECT_EQ(n, 3);
-    EXPECT_NE(reader.truncation_warning().find("timestep 300"), std::string::npos) << reader.truncation_warning();
+    EXPECT_NE(reader.truncation_warning().find("timestep 300"), std::string::npos)
+        << reader.truncation_warning();
     EXPECT_NE(reader.truncation_warning().find("dropped"), std::string::npos);
     EXPECT_FALSE(reader.next(f));
   }

@@ -115,7 +115,8 @@ TEST(BadInput, ReadOnlyOutputDirectoryIsAClearError) {
   const std::string out = ro.path + "/run.h5";
   expect_clear_error({"run", demo_scene(), "-o", out, "--quiet"}, out, "", ro.options);
   const std::string deck = ro.path + "/in.scene";
-  expect_clear_error({"export-liggghts", demo_scene(), "-o", deck, "--unsettled"}, deck, "", ro.options);
+  // it writes data.scene first: the message names that file in the directory
+  expect_clear_error({"export-liggghts", demo_scene(), "-o", deck, "--unsettled"}, ro.path, "", ro.options);
   const std::string vtk = ro.path + "/vtk";
   std::filesystem::copy_file(demo_trajectory(), dir.file("demo.h5"));
   ::chmod(dir.path().c_str(), 0755);

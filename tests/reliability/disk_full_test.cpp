@@ -8,6 +8,7 @@
 #include <sys/mount.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -19,12 +20,13 @@ namespace powderflow::reliability {
 namespace {
 
 std::vector<std::string> run_args(const std::string& output) {
-  std::vector<std::string> args{"run", demo_scene(), "-o", output, "--threads", "1", "--quiet",
-                                "--set", "run.compression=0"};
-  const auto extra = short_demo_overrides();
-  args.insert(args.end(), extra.begin(), extra.end());
-  return args;
+  // Frames every 0.002 tau (51 frames, uncompressed): the disk fills midway.
+  return {"run", demo_scene(), "-o", output, "--threads", "1", "--quiet", "--set", "run.compression=0",
+          "--set", "fill.settle_time=0.05", "--set", "run.duration=0.1", "--set", "run.output_interval=0.002"};
 }
+
+// Space the writer allocates ahead of HDF5 for 273 particles (io/h5md_writer.cpp).
+constexpr double kAhead = 1.2 * 1024 * 1024;
 
 struct Reference {
   std::uintmax_t bytes = 0;
@@ -49,48 +51,59 @@ const Reference& reference() {
 }
 
 // The failed run: clear error, and the file holds only complete frames.
-void expect_clean_failure(const ProgramResult& r, const std::string& path) {
-  ASSERT_FALSE(r.timed_out) << r.output;
+// Returns the number of frames the file kept.
+std::size_t expect_clean_failure(const ProgramResult& r, const std::string& path) {
+  EXPECT_FALSE(r.timed_out) << r.output;
   EXPECT_EQ(r.signal, 0) << "killed by signal " << r.signal << "\n" << r.output;
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find(path), std::string::npos) << "the error must name the file:\n" << r.output;
   EXPECT_EQ(r.output.find("HDF5-DIAG"), std::string::npos) << "raw HDF5 error stack:\n" << r.output;
-  if (!std::filesystem::exists(path)) return;  // a file it could not even create is removed
+  EXPECT_NE(r.output.find("disk full"), std::string::npos) << r.output;
+  if (!std::filesystem::exists(path)) return 0;  // a file it could not even create is removed
   try {
     const io::H5mdReader reader(path);
     const auto& ref = reference();
     for (std::size_t k = 0; k < reader.num_frames(); ++k) {
       const io::Frame f = reader.read_frame(k);
-      ASSERT_TRUE(ref.frames.count(f.step)) << "frame at step " << f.step;
+      if (!ref.frames.count(f.step)) {
+        ADD_FAILURE() << "frame at step " << f.step << " is not in the reference run";
+        return 0;
+      }
       const io::Frame& g = ref.frames.at(f.step);
       EXPECT_EQ(f.particles.x, g.particles.x) << "frame " << k;
       EXPECT_EQ(f.particles.vz, g.particles.vz) << "frame " << k;
     }
     std::cout << "disk full after " << reader.num_frames() << " of " << ref.frames.size()
               << " frames: every visible frame complete\n";
+    return reader.num_frames();
   } catch (const std::runtime_error& e) {
-    // Acceptable only as a clear refusal naming the file.
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-    std::cout << "disk full: the file does not open: " << e.what() << "\n";
+    ADD_FAILURE() << "the frames written before the disk filled are lost: " << e.what();
   }
+  return 0;
 }
 
 TEST(DiskFull, FileSizeLimitGivesAClearErrorAndCompleteFrames) {
   const auto& ref = reference();
   ASSERT_GT(ref.bytes, 0u);
-  for (const double fraction : {0.1, 0.5, 0.9}) {
+  std::size_t most_frames_kept = 0;
+  // The writer allocates ~1.2 MiB ahead of HDF5; limits
+  // from before the first frame to late in the run.
+  for (const double extra : {0.0, 0.3, 0.55}) {
     ScratchDir dir("disk_full_fsize");
     const std::string path = dir.file("run.h5");
-    const rlim_t limit = static_cast<rlim_t>(fraction * static_cast<double>(ref.bytes));
+    const rlim_t limit = static_cast<rlim_t>(0.3 * static_cast<double>(ref.bytes) +
+                                             (extra > 0 ? extra * static_cast<double>(ref.bytes) + kAhead : 0.0));
     ProgramOptions opt;
     opt.in_child = [limit] {
       ::signal(SIGXFSZ, SIG_IGN);
       const rlimit lim{limit, limit};
       ::setrlimit(RLIMIT_FSIZE, &lim);
     };
-    SCOPED_TRACE("RLIMIT_FSIZE = " + std::to_string(limit) + " bytes of " + std::to_string(ref.bytes));
-    expect_clean_failure(run_program(run_args(path), opt), path);
+    SCOPED_TRACE("RLIMIT_FSIZE = " + std::to_string(limit) + " bytes; finished file " + std::to_string(ref.bytes));
+    most_frames_kept = std::max(most_frames_kept, expect_clean_failure(run_program(run_args(path), opt), path));
   }
+  // At least one limit fell after some frames: those frames survived intact.
+  EXPECT_GE(most_frames_kept, 5u);
 }
 
 TEST(DiskFull, SmallTmpfsGivesAClearErrorAndCompleteFrames) {
@@ -98,8 +111,8 @@ TEST(DiskFull, SmallTmpfsGivesAClearErrorAndCompleteFrames) {
   ScratchDir dir("disk_full_tmpfs");
   const std::string mount_point = dir.file("disk");
   std::filesystem::create_directory(mount_point);
-  // Half the finished file: the run fills it midway.
-  const std::string size = "size=" + std::to_string(ref.bytes / 2);
+  // The run fills it midway.
+  const std::string size = "size=" + std::to_string(static_cast<std::uint64_t>(0.6 * static_cast<double>(ref.bytes) + kAhead));
   if (::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, size.c_str()) != 0) {
     GTEST_SKIP() << "cannot mount a tmpfs (" << std::strerror(errno)
                  << "; needs root): the RLIMIT_FSIZE test covers the same path";

@@ -60,10 +60,10 @@ TEST(KillRestart, KilledRunsReopenAndRestartToTheUninterruptedState) {
   // random order of fractions so each run of the test tries new moments.
   std::mt19937 rng(std::random_device{}());
   std::uniform_real_distribution<double> jitter(-0.08, 0.08);
-  int restarted = 0;
+  int restarted = 0, attempt = 0;
   for (const double fraction : {0.25, 0.5, 0.7, 0.9}) {
     const double f = std::clamp(fraction + jitter(rng), 0.05, 0.97);
-    const std::string path = dir.file("killed_" + std::to_string(restarted) + ".h5");
+    const std::string path = dir.file("killed_" + std::to_string(attempt++) + ".h5");
     ProgramOptions kill;
     kill.kill_after = std::chrono::milliseconds(static_cast<long>(f * full.seconds * 1000.0));
     const ProgramResult killed = run_program(run_args(path), kill);

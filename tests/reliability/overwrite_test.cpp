@@ -21,7 +21,7 @@ void expect_refusal(const std::vector<std::string>& args, const std::string& exi
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find(existing), std::string::npos) << "the error must name the file:\n" << r.output;
   EXPECT_NE(r.output.find("--force"), std::string::npos) << "the error must say how to proceed:\n" << r.output;
-  EXPECT_EQ(read_text(existing), kSentinel) << "the existing file was modified";
+  EXPECT_TRUE(read_text(existing) == kSentinel) << "the existing file was modified";
 }
 
 void expect_forced_replacement(std::vector<std::string> args, const std::string& existing) {
@@ -29,7 +29,7 @@ void expect_forced_replacement(std::vector<std::string> args, const std::string&
   const ProgramResult r = run_program(args);
   SCOPED_TRACE(command_text(args));
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(read_text(existing), kSentinel) << "--force did not replace the file";
+  EXPECT_TRUE(read_text(existing) != kSentinel) << "--force did not replace the file";
 }
 
 TEST(Overwrite, RunRefusesAnExistingTrajectory) {

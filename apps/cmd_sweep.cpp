@@ -1,0 +1,79 @@
+// powderflow sweep: one scene, one key varied; every case run (resumable),
+// analysed and gathered into report.html / report.md. Layout: apps/sweep/sweep.h.
+#include <boost/program_options.hpp>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "apps/sweep/report.h"
+#include "apps/sweep/sweep.h"
+
+namespace po = boost::program_options;
+
+namespace powderflow::apps {
+
+int cmd_sweep(const Args& args) {
+  po::options_description opts(
+      "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR [--set key=value ...] [--threads N]\n"
+      "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
+      "scripts)\n"
+      "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
+      "A rerun with the same arguments skips finished cases and continues an interrupted one");
+  std::string scene_path, vary, out, ingest;
+  std::vector<std::string> overrides;
+  int threads = 1;
+  opts.add_options()("help,h", "this help")("scene", po::value(&scene_path), "scene file")(
+      "vary", po::value(&vary), "scene key and values, e.g. lubricant.number_ratio=0,100,300")(
+      "out,o", po::value(&out), "sweep folder")("set", po::value(&overrides)->composing(),
+                                                "override a scene key in every case")(
+      "threads", po::value(&threads)->default_value(1), "OpenMP threads per case")(
+      "liggghts", "export every case as a LIGGGHTS deck (settled in our engine) instead of running it")(
+      "ingest", po::value(&ingest), "sweep folder made with --liggghts whose dumps to analyse");
+  po::positional_options_description pos;
+  pos.add("scene", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  po::notify(vm);
+  if (threads < 1) throw std::runtime_error("--threads must be >= 1, got " + std::to_string(threads));
+
+  sweep::Plan plan;
+  if (!ingest.empty()) {
+    if (!scene_path.empty() || !vary.empty() || !out.empty() || !overrides.empty()) {
+      throw std::runtime_error(
+          "--ingest DIR reads the plan from DIR/sweep.json: give no scene, --vary, --out or --set");
+    }
+    plan = sweep::read_plan(ingest);
+  } else {
+    if (scene_path.empty()) throw std::runtime_error("expected a scene file (see --help)");
+    if (vary.empty()) throw std::runtime_error("expected --vary KEY=v1,v2,... (see --help)");
+    if (out.empty()) throw std::runtime_error("expected --out DIR (see --help)");
+    plan.scene_path = scene_path;
+    plan.vary = sweep::parse_vary(vary);
+    plan.overrides = overrides;
+    plan.out = out;
+  }
+  const auto cases = sweep::make_cases(plan);  // validates every case's scene before any work
+  if (!ingest.empty()) {
+    sweep::ingest_liggghts_cases(plan, cases);
+  } else {
+    sweep::write_plan(plan);
+    if (vm.count("liggghts")) {
+      sweep::export_liggghts_cases(plan, cases);
+      std::cout << "LIGGGHTS decks in " << plan.out.string() << "/case_*/in.scene\n"
+                << "run:  sbatch " << (plan.out / "slurm_array.sh").string() << "   or   sh "
+                << (plan.out / "run_all.sh").string() << "\n"
+                << "then: powderflow sweep --ingest " << plan.out.string() << "\n";
+      return 0;
+    }
+    sweep::run_cases(plan, cases, threads);
+  }
+  sweep::write_report(plan, cases);
+  std::cout << "report: " << (plan.out / "report.html").string() << " and "
+            << (plan.out / "report.md").string() << "\n";
+  return 0;
+}
+
+}  // namespace powderflow::apps

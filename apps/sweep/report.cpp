@@ -1,0 +1,852 @@
+#include "apps/sweep/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include "io/h5md_reader.h"
+#include "io/liggghts_deck.h"
+#include "io/liggghts_dump.h"
+#include "viz/chart.h"
+#include "viz/render.h"
+
+namespace fs = std::filesystem;
+
+namespace powderflow::apps::sweep {
+namespace {
+
+constexpr const char* kNumberRatioKey = "lubricant.number_ratio";
+
+// ---- numbers out of the analysis -------------------------------------------------
+
+struct Estimate {
+  double mean = NAN, err = NAN;
+};
+
+Estimate estimate(const io::Json& summary, std::initializer_list<const char*> path) {
+  const io::Json* v = &summary;
+  for (const char* key : path) {
+    v = v->find(key);
+    if (!v) return {};
+  }
+  const auto num = [&](const char* k) {
+    const io::Json* x = v->find(k);
+    return x && x->is_number() ? x->as_number() : NAN;
+  };
+  return {num("mean"), num("std_error")};
+}
+
+double number_at(const io::Json& j, std::initializer_list<const char*> path) {
+  const io::Json* v = &j;
+  for (const char* key : path) {
+    v = v->find(key);
+    if (!v) return NAN;
+  }
+  return v->is_number() ? v->as_number() : NAN;
+}
+
+double or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
+
+// A CSV written by powderflow analyze: columns by header name.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  std::vector<double> column(const std::string& name) const {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw std::runtime_error("CSV has no column " + name);
+    const auto k = static_cast<std::size_t>(it - header.begin());
+    std::vector<double> out;
+    for (const auto& r : rows) out.push_back(k < r.size() ? r[k] : NAN);
+    return out;
+  }
+};
+
+Csv read_csv(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read");
+  Csv csv;
+  std::string line;
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream s(l);
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    if (!l.empty() && l.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  if (std::getline(in, line)) csv.header = split(line);
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    for (const auto& cell : split(line))
+      row.push_back(cell.empty() ? NAN : std::strtod(cell.c_str(), nullptr));
+    csv.rows.push_back(std::move(row));
+  }
+  return csv;
+}
+
+// ---- a document rendered both as Markdown and as HTML ----------------------------
+
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
+struct Block {
+  enum Kind { kHeading, kParagraph, kTable, kImage } kind;
+  std::string text;  // heading, paragraph, image caption
+  Table table;
+  fs::path image;             // relative to the sweep folder
+  bool side_by_side = false;  // HTML: a narrow figure in a row (the snapshots)
+};
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    switch (c) {
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string base64(const std::string& bytes) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t k = 0;
+  for (; k + 2 < bytes.size(); k += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[k]) << 16) |
+                       (static_cast<unsigned char>(bytes[k + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[k + 2]);
+    out += {kAlphabet[v >> 18], kAlphabet[(v >> 12) & 63], kAlphabet[(v >> 6) & 63], kAlphabet[v & 63]};
+  }
+  if (k + 1 == bytes.size()) {
+    const unsigned v = static_cast<unsigned char>(bytes[k]) << 16;
+    out += {kAlphabet[v >> 18], kAlphabet[(v >> 12) & 63], '=', '='};
+  } else if (k + 2 == bytes.size()) {
+    const unsigned v =
+        (static_cast<unsigned char>(bytes[k]) << 16) | (static_cast<unsigned char>(bytes[k + 1]) << 8);
+    out += {kAlphabet[v >> 18], kAlphabet[(v >> 12) & 63], kAlphabet[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+std::string read_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error(p.string() + ": cannot read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string markdown(const std::vector<Block>& doc) {
+  std::ostringstream md;
+  for (const auto& b : doc) {
+    switch (b.kind) {
+      case Block::kHeading:
+        md << b.text << "\n\n";
+        break;
+      case Block::kParagraph:
+        md << b.text << "\n\n";
+        break;
+      case Block::kImage:
+        md << "![" << b.text << "](" << b.image.generic_string() << ")\n\n*" << b.text << "*\n\n";
+        break;
+      case Block::kTable: {
+        md << "|";
+        for (const auto& h : b.table.header) md << " " << h << " |";
+        md << "\n|";
+        for (std::size_t k = 0; k < b.table.header.size(); ++k) md << " --- |";
+        md << "\n";
+        for (const auto& r : b.table.rows) {
+          md << "|";
+          for (const auto& cell : r) md << " " << cell << " |";
+          md << "\n";
+        }
+        md << "\n";
+        break;
+      }
+    }
+  }
+  return md.str();
+}
+
+// The Markdown this report uses inline: `code` and **bold**.
+std::string inline_html(const std::string& s) {
+  const std::string e = html_escape(s);
+  std::string out;
+  bool code = false, bold = false;
+  for (std::size_t k = 0; k < e.size(); ++k) {
+    if (e[k] == '`') {
+      out += code ? "</code>" : "<code>";
+      code = !code;
+    } else if (!code && e.compare(k, 2, "**") == 0) {
+      out += bold ? "</strong>" : "<strong>";
+      bold = !bold;
+      ++k;
+    } else {
+      out += e[k];
+    }
+  }
+  if (code) out += "</code>";
+  if (bold) out += "</strong>";
+  return out;
+}
+
+std::string html(const std::vector<Block>& doc, const fs::path& dir, const std::string& title) {
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" << html_escape(title)
+    << "</title>\n<style>\n"
+       "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 "
+       "1em;color:#222;line-height:1.45}\n"
+       "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}\n"
+       "th,td{border:1px solid #bbb;padding:0.25em 0.6em;text-align:left;vertical-align:top}\n"
+       "th{background:#eef}\nfigure{margin:1.5em 0}\nimg{max-width:100%;border:1px solid #ddd}\n"
+       "figcaption{font-style:italic;font-size:0.9em}\n"
+       "figure.snap{display:inline-block;vertical-align:top;width:23%;margin:0.5em "
+       "0.5%}\ncode{background:#f4f4f4;padding:0 0.2em}\n"
+       ".agree{color:#060;font-weight:bold}.disagree{color:#a00;font-weight:bold}.partly{color:#a60;font-"
+       "weight:bold}\n"
+       "</style>\n</head>\n<body>\n";
+  for (const auto& b : doc) {
+    switch (b.kind) {
+      case Block::kHeading: {
+        const auto level = std::min<std::size_t>(b.text.find_first_not_of('#'), 6);
+        h << "<h" << level << ">" << inline_html(b.text.substr(level + 1)) << "</h" << level << ">\n";
+        break;
+      }
+      case Block::kParagraph:
+        h << "<p>" << inline_html(b.text) << "</p>\n";
+        break;
+      case Block::kImage:
+        h << (b.side_by_side ? "<figure class=\"snap\">" : "<figure>") << "<img alt=\"" << html_escape(b.text)
+          << "\" src=\"data:image/png;base64," << base64(read_bytes(dir / b.image)) << "\"><figcaption>"
+          << inline_html(b.text) << "</figcaption></figure>\n";
+        break;
+      case Block::kTable:
+        h << "<table>\n<tr>";
+        for (const auto& c : b.table.header) h << "<th>" << inline_html(c) << "</th>";
+        h << "</tr>\n";
+        for (const auto& r : b.table.rows) {
+          h << "<tr>";
+          for (const auto& c : r) {
+            // Verdict cells ("**agree**: why") are coloured by their first word.
+            std::string cls;
+            for (const char* word : {"agree", "disagree", "partly"}) {
+              if (c.rfind(std::string("**") + word + "**", 0) == 0) cls = word;
+            }
+            h << "<td" << (cls.empty() ? "" : " class=\"" + cls + "\"") << ">" << inline_html(c) << "</td>";
+          }
+          h << "</tr>\n";
+        }
+        h << "</table>\n";
+        break;
+    }
+  }
+  h << "</body>\n</html>\n";
+  return h.str();
+}
+
+// ---- formatting ------------------------------------------------------------------
+
+std::string fmt(double x, int digits = 3) {
+  if (!std::isfinite(x)) return "–";
+  std::ostringstream s;
+  s << std::setprecision(digits) << x;
+  return s.str();
+}
+
+std::string fmt(const Estimate& e, int digits = 3) {
+  if (!std::isfinite(e.mean)) return "–";
+  return fmt(e.mean, digits) + (std::isfinite(e.err) ? " ± " + fmt(e.err, 2) : "");
+}
+
+// ---- per-case numbers --------------------------------------------------------------
+
+struct Point {
+  const CaseResult* r = nullptr;
+  double x = 0;
+  Estimate q, ratio, thickness, n_pp, n_pl, n_ll, coverage, coated, free_lubricant;
+};
+
+std::vector<Point> points_of(const std::vector<CaseResult>& results, std::optional<std::size_t> base) {
+  std::vector<Point> pts;
+  for (const auto& r : results) {
+    Point p;
+    p.r = &r;
+    p.x = r.c->value;
+    p.q = estimate(r.summary, {"flow", "flow_rate_bulk"});
+    p.thickness = estimate(r.summary, {"flow", "thickness"});
+    p.n_pp = estimate(r.summary, {"contacts", "n_pp"});
+    p.n_pl = estimate(r.summary, {"contacts", "n_pl"});
+    p.n_ll = estimate(r.summary, {"contacts", "n_ll"});
+    p.coverage = estimate(r.summary, {"coverage", "mean"});
+    p.coated = estimate(r.summary, {"coverage", "fraction_above_0.9"});
+    p.free_lubricant = estimate(r.summary, {"coverage", "free_lubricant"});
+    pts.push_back(p);
+  }
+  if (base) {
+    const Estimate q0 = pts[*base].q;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const double ratio = pts[k].q.mean / q0.mean;
+      // The base case is 1 by definition; elsewhere both errors propagate.
+      const double err = k == *base ? 0.0
+                                    : std::abs(ratio) * std::hypot(or_zero(pts[k].q.err) / pts[k].q.mean,
+                                                                   or_zero(q0.err) / q0.mean);
+      pts[k].ratio = {ratio, err};
+    }
+  }
+  return pts;
+}
+
+viz::Series series(const std::string& label, const std::vector<Point>& pts, Estimate Point::*field,
+                   viz::Axis axis = viz::Axis::kLeft) {
+  viz::Series s;
+  s.label = label;
+  s.axis = axis;
+  for (const auto& p : pts) {
+    s.x.push_back(p.x);
+    s.y.push_back((p.*field).mean);
+    s.yerr.push_back(or_zero((p.*field).err));
+  }
+  return s;
+}
+
+// ---- snapshots ---------------------------------------------------------------------
+
+// The last frame of the case's trajectory (H5MD), or of its LIGGGHTS dump.
+std::optional<io::Frame> last_frame(const Case& c) {
+  const fs::path h5 = c.dir / "run.h5", dump = c.dir / io::LiggghtsDeckOptions{}.dump_file;
+  if (fs::exists(h5)) {
+    const io::H5mdReader reader(h5.string());
+    if (reader.num_frames() == 0) return std::nullopt;
+    return reader.read_frame(reader.num_frames() - 1);
+  }
+  if (fs::exists(dump)) {
+    io::LiggghtsDumpOptions options;
+    options.species_of_type = io::parse_species_map("1=bulk,2=lubricant,3=bed");
+    options.time_step = c.scene.time_step;
+    io::LiggghtsDumpReader reader(dump.string(), options);
+    io::Frame frame, last;
+    bool any = false;
+    while (reader.next(frame)) {
+      last = frame;
+      any = true;
+    }
+    if (any) return last;
+  }
+  return std::nullopt;
+}
+
+// ---- verdicts ----------------------------------------------------------------------
+
+// "**agree ...**": the HTML writer colours cells starting with the verdict.
+std::string verdict(const std::string& word, const std::string& why) { return "**" + word + "**: " + why; }
+
+// Change from the first to the last point, in units of its standard error;
+// and whether every step goes the same way (within 2 sigma of no change).
+struct Trend {
+  double change = NAN, sigmas = NAN;
+  bool monotonic = true;
+};
+
+Trend trend(const std::vector<Point>& pts, Estimate Point::*field, int sign) {
+  Trend t;
+  if (pts.size() < 2) return t;
+  const Estimate a = pts.front().*field, b = pts.back().*field;
+  t.change = b.mean - a.mean;
+  const double sigma = std::hypot(or_zero(a.err), or_zero(b.err));
+  t.sigmas = sigma > 0 ? t.change / sigma : NAN;  // NaN: no error estimate (e.g. one instant per case)
+  for (std::size_t k = 1; k < pts.size(); ++k) {
+    const Estimate u = pts[k - 1].*field, v = pts[k].*field;
+    const double step = sign * (v.mean - u.mean), sigma = std::hypot(or_zero(u.err), or_zero(v.err));
+    if (step < -2 * sigma) t.monotonic = false;
+  }
+  return t;
+}
+
+std::string trend_verdict(const std::string& name, const std::vector<Point>& pts, Estimate Point::*field,
+                          int sign) {
+  const Trend t = trend(pts, field, sign);
+  if (pts.size() < 2) return verdict("not testable", "one case only");
+  std::ostringstream why;
+  why << name << " changes by " << fmt(t.change)
+      << (std::isfinite(t.sigmas) ? " (" + fmt(t.sigmas, 2) + " σ)" : std::string(" (no error estimate)"))
+      << " from N_r = " << fmt(pts.front().x) << " to " << fmt(pts.back().x) << "; "
+      << (t.monotonic ? "monotonic" : "not monotonic") << " within 2 σ";
+  // Without error estimates only the sign of the change counts.
+  const bool right_way = std::isfinite(t.sigmas) ? sign * t.sigmas > 2 : sign * t.change > 0;
+  if (right_way && t.monotonic) return verdict("agree", why.str());
+  if (right_way) return verdict("partly", why.str());
+  return verdict("disagree", why.str());
+}
+
+const Point* point_at(const std::vector<Point>& pts, double x) {
+  for (const auto& p : pts) {
+    if (p.x == x) return &p;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+void write_report(const Plan& plan, const std::vector<Case>& cases) {
+  std::vector<CaseResult> results;
+  for (const auto& c : cases) results.push_back(load_result(c));
+  // Ascending in the varied value: the charts are curves over it.
+  std::sort(results.begin(), results.end(),
+            [](const auto& a, const auto& b) { return a.c->value < b.c->value; });
+
+  const bool by_number_ratio = plan.vary.key == kNumberRatioKey;
+  const std::string x_name = by_number_ratio ? "N_r" : plan.vary.key;
+  std::optional<std::size_t> base;
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    if (results[k].c->value == 0) base = k;
+  }
+  const std::vector<Point> pts = points_of(results, base);
+  const fs::path fig_dir = plan.out / "figures";
+  fs::create_directories(fig_dir);
+
+  std::vector<Block> doc;
+  const auto heading = [&](const std::string& t) { doc.push_back({Block::kHeading, t, {}, {}}); };
+  const auto para = [&](const std::string& t) { doc.push_back({Block::kParagraph, t, {}, {}}); };
+  const auto table = [&](Table t) { doc.push_back({Block::kTable, "", std::move(t), {}}); };
+  const auto image = [&](const std::string& file, const std::string& caption, bool side_by_side = false) {
+    doc.push_back({Block::kImage, caption, {}, fs::path("figures") / file, side_by_side});
+  };
+  const auto chart = [&](const viz::Chart& ch, const std::string& file, const std::string& caption) {
+    viz::write_chart_png(ch, fig_dir / file, 1000, 650);
+    image(file, caption);
+  };
+
+  const io::Scene& s0 = results.front().c->scene;
+  heading("# Sweep report: " + s0.name + ", " + plan.vary.key + " = " + [&] {
+    std::string v;
+    for (const auto& r : results) v += (v.empty() ? "" : ", ") + r.c->value_text;
+    return v;
+  }());
+  {
+    std::string cmd = "powderflow sweep " + plan.scene_path + " --vary " + plan.vary.key + "=";
+    for (std::size_t k = 0; k < plan.vary.value_texts.size(); ++k)
+      cmd += (k ? "," : "") + plan.vary.value_texts[k];
+    cmd += " --out " + plan.out.string();
+    for (const auto& o : plan.overrides) cmd += " --set " + o;
+    para("Made by `" + cmd +
+         "`. Reference: the paper `lubricated-chute-flow-paper.txt` (Figs. 2–4). "
+         "Every mean is over the case's averaging window with block-averaging standard errors "
+         "(docs/analysis.md).");
+  }
+  std::vector<std::string> unsteady;
+  for (const auto& r : results) {
+    if (!r.steady) unsteady.push_back(x_name + " = " + r.c->value_text);
+  }
+  if (!unsteady.empty()) {
+    std::string list;
+    for (const auto& u : unsteady) list += (list.empty() ? "" : ", ") + u;
+    para("**Not steady:** the case(s) " + list +
+         " never reached the steady state (kinetic energy within the scene's tolerance over its window); "
+         "they are "
+         "averaged over the last half of the run instead, so their numbers describe a transient.");
+  }
+
+  // Results per case.
+  heading("## Results per case");
+  {
+    Table t{{x_name, "bulk", "lubricant", "window (τ)", "steady", "⟨Q_p⟩ (d_p³/τ)", "⟨Q_p⟩/⟨Q_p0⟩",
+             "thickness (d_p)", "⟨n_pp⟩", "⟨n_pl⟩", "⟨n_ll⟩"},
+            {}};
+    for (const auto& p : pts) {
+      const auto& r = *p.r;
+      t.rows.push_back({r.c->value_text, std::to_string(r.c->scene.bulk.count),
+                        std::to_string(r.c->scene.lubricant.count),
+                        fmt(number_at(r.summary, {"window", "from_time"})) + " – " +
+                            fmt(number_at(r.summary, {"window", "to_time"})) + " (" +
+                            fmt(number_at(r.summary, {"instants"})) + " instants)",
+                        r.steady ? "yes" : "no (last half)", fmt(p.q), base ? fmt(p.ratio) : "–",
+                        fmt(p.thickness), fmt(p.n_pp), fmt(p.n_pl), fmt(p.n_ll)});
+    }
+    table(std::move(t));
+  }
+
+  heading("## Steady state: kinetic energy");
+  {
+    viz::Chart ch;
+    ch.title = "translational kinetic energy of the mobile particles";
+    ch.x_label = "t (tau)";
+    ch.y_label = "KE (m_p d_p^2/tau^2)";
+    for (const auto& r : results) {
+      const Csv csv = read_csv(r.c->dir / "analysis" / "kinetic_energy.csv");
+      viz::Series sr;
+      sr.label = x_name + " = " + r.c->value_text;
+      sr.style = viz::SeriesStyle::kLine;
+      sr.x = csv.column("time");
+      sr.y = csv.column("ke_translational");
+      ch.series.push_back(std::move(sr));
+    }
+    chart(
+        ch, "kinetic_energy.png",
+        "Kinetic energy against time; the paper's steady state holds it within 1 % of its mean. Each case is "
+        "averaged from the time in the 'window' column of the table above.");
+  }
+
+  // Fig. 2.
+  heading("## Fig. 2: flow rate");
+  {
+    viz::Chart ch;
+    ch.x_label = x_name;
+    ch.legend = false;
+    if (base) {
+      ch.title = "<Q_p>/<Q_p0> vs " + x_name;
+      ch.y_label = "<Q_p>/<Q_p0>";
+      ch.series.push_back(series("Q_p/Q_p0", pts, &Point::ratio));
+      chart(ch, "fig2_flow_rate_ratio.png",
+            "Fig. 2: mean bulk flow rate normalised by the " + x_name + " = 0 case, with standard errors.");
+    } else {
+      ch.title = "<Q_p> vs " + x_name;
+      ch.y_label = "<Q_p> (d_p^3/tau)";
+      ch.series.push_back(series("Q_p", pts, &Point::q));
+      chart(ch, "fig2_flow_rate.png",
+            "Fig. 2: mean bulk flow rate (not normalised: the sweep has no " + x_name + " = 0 case).");
+    }
+  }
+
+  // Fig. 3: snapshots at the paper's N_r (or every case when none of them is swept), one common crop.
+  heading("## Fig. 3: x–z snapshots (last frame of each case)");
+  {
+    std::vector<const CaseResult*> shown;
+    if (by_number_ratio) {
+      for (const double want : {0.0, 100.0, 300.0, 600.0}) {
+        for (const auto& r : results) {
+          if (r.c->value == want) shown.push_back(&r);
+        }
+      }
+    }
+    if (shown.empty()) {
+      for (const auto& r : results) shown.push_back(&r);
+    }
+    std::vector<std::pair<const CaseResult*, io::Frame>> frames;
+    viz::Crop crop;
+    crop.z0 = INFINITY;
+    crop.z1 = -INFINITY;
+    for (const auto* r : shown) {
+      auto f = last_frame(*r->c);
+      if (!f) continue;
+      crop.x0 = f->box.lo[0];
+      crop.x1 = f->box.hi[0];
+      for (std::size_t k = 0; k < f->particles.size(); ++k) {
+        crop.z0 = std::min(crop.z0, f->particles.z[k] - f->particles.radius[k]);
+        crop.z1 = std::max(crop.z1, f->particles.z[k] + f->particles.radius[k]);
+      }
+      frames.emplace_back(r, std::move(*f));
+    }
+    if (frames.empty()) {
+      para("No trajectory frames found for the snapshots.");
+    } else {
+      viz::RenderOptions ro;
+      ro.crop = crop;
+      ro.height = 800;
+      ro.width =
+          std::clamp(static_cast<int>(ro.height * (crop.x1 - crop.x0) / (crop.z1 - crop.z0)), 300, 1600);
+      viz::XzRenderer renderer(ro);
+      for (const auto& [r, f] : frames) {
+        const std::string file = "fig3_snapshot_" + r->c->value_text + ".png";
+        renderer.render_png(f, fig_dir / file);
+        image(file,
+              "Fig. 3: " + x_name + " = " + r->c->value_text + ", t = " + fmt(f.time, 4) +
+                  " τ (bulk blue, lubricant yellow, bed grey; same scale in every panel).",
+              true);
+      }
+    }
+  }
+
+  // Fig. 4.
+  heading("## Fig. 4: contacts");
+  {
+    viz::Chart ch;
+    ch.title = "contacts per instant vs " + x_name;
+    ch.x_label = x_name;
+    ch.y_label = "<n_pp>";
+    ch.y2_label = "<n_pl>, <n_ll>";
+    ch.series.push_back(series("n_pp (left)", pts, &Point::n_pp));
+    ch.series.push_back(series("n_pl (right)", pts, &Point::n_pl, viz::Axis::kRight));
+    ch.series.push_back(series("n_ll (right)", pts, &Point::n_ll, viz::Axis::kRight));
+    chart(ch, "fig4_contacts.png",
+          "Fig. 4: mean contacts per instant, bulk–bulk on the left axis, bulk–lubricant and "
+          "lubricant–lubricant "
+          "on the right, with standard errors.");
+  }
+
+  // Coverage.
+  heading("## Coating coverage of bulk particles");
+  {
+    Table t{{x_name, "mean coverage", "fully coated (> 90 %)", "free lubricant", "geometric bound"}, {}};
+    for (const auto& p : pts) {
+      const io::Scene& s = p.r->c->scene;
+      const double r_l = 0.5 * s.lubricant.diameter, r_b = 0.5 * s.bulk.diameter;
+      // Every lubricant attached, none overlapping: N_r caps of half-angle asin(r_l / (R + r_l)).
+      const double cap = 0.5 * (1 - std::cos(std::asin(r_l / (r_b + r_l))));
+      t.rows.push_back({p.r->c->value_text, fmt(p.coverage), fmt(p.coated), fmt(p.free_lubricant),
+                        fmt(std::min(1.0, s.number_ratio * cap))});
+    }
+    table(std::move(t));
+    para(
+        "Coverage: the fraction of a bulk particle's surface shadowed by lubricant in contact "
+        "(docs/analysis.md). "
+        "Geometric bound: the coverage if every lubricant particle sat on a bulk particle without "
+        "overlapping "
+        "another, N_r · (1 − cos α)/2 with α = asin(r_l/(R + r_l)) for the mean radii.");
+    viz::Chart hist;
+    hist.title = "distribution of bulk-particle coverage";
+    hist.x_label = "coverage";
+    hist.y_label = "fraction of bulk particles";
+    for (const auto& r : results) {
+      const Csv csv = read_csv(r.c->dir / "analysis" / "coverage_histogram.csv");
+      viz::Series sr;
+      sr.label = x_name + " = " + r.c->value_text;
+      const auto lo = csv.column("coverage_lo"), hi = csv.column("coverage_hi"), f = csv.column("fraction"),
+                 fe = csv.column("fraction_err");
+      for (std::size_t k = 0; k < lo.size(); ++k) {
+        sr.x.push_back(0.5 * (lo[k] + hi[k]));
+        sr.y.push_back(f[k]);
+        sr.yerr.push_back(or_zero(fe[k]));
+      }
+      hist.series.push_back(std::move(sr));
+    }
+    chart(hist, "coverage_histogram.png", "Distribution of the coverage per bulk particle (time-averaged).");
+    viz::Chart mean;
+    mean.title = "mean coverage and fully coated fraction vs " + x_name;
+    mean.x_label = x_name;
+    mean.y_label = "fraction";
+    mean.series.push_back(series("mean coverage", pts, &Point::coverage));
+    mean.series.push_back(series("fraction > 90 % coated", pts, &Point::coated));
+    chart(mean, "coverage_mean.png", "Mean coverage and fraction of fully coated bulk particles.");
+  }
+
+  // Profiles and layer thickness.
+  heading("## Packing-fraction and velocity profiles; layer thickness");
+  {
+    const auto profile_chart = [&](const std::string& column, const std::string& label,
+                                   const std::string& file, const std::string& caption) {
+      viz::Chart ch;
+      ch.title = label + " profile";
+      ch.x_label = label;
+      ch.y_label = "z (d_p)";
+      for (const auto& r : results) {
+        const Csv csv = read_csv(r.c->dir / "analysis" / "profiles.csv");
+        const auto z = csv.column("z"), v = csv.column(column), e = csv.column(column + "_err");
+        viz::Series sr;
+        sr.label = x_name + " = " + r.c->value_text;
+        sr.style = viz::SeriesStyle::kLine;
+        for (std::size_t k = 0; k < z.size(); ++k) {
+          if (!std::isfinite(v[k])) continue;
+          sr.x.push_back(v[k]);
+          sr.y.push_back(z[k]);
+          sr.xerr.push_back(or_zero(e[k]));
+        }
+        if (!sr.x.empty()) ch.series.push_back(std::move(sr));
+      }
+      if (ch.series.empty()) {
+        para("No " + label + " profile data.");
+        return;
+      }
+      chart(ch, file, caption);
+    };
+    profile_chart("phi_mobile", "packing fraction (bulk + lubricant)", "profile_packing.png",
+                  "Packing fraction of the mobile particles vs height, per " + x_name + ".");
+    profile_chart("vx_bulk", "v_x of bulk (d_p/tau)", "profile_velocity.png",
+                  "Bulk velocity along the flow vs height, per " + x_name + ".");
+    viz::Chart th;
+    th.title = "flowing-layer thickness vs " + x_name;
+    th.x_label = x_name;
+    th.y_label = "thickness (d_p)";
+    th.legend = false;
+    th.series.push_back(series("thickness", pts, &Point::thickness));
+    chart(th, "thickness.png", "Flowing-layer thickness (docs/analysis.md) vs " + x_name + ".");
+  }
+
+  // Comparison with the paper, computed from the data.
+  heading("## Comparison with the paper");
+  if (!by_number_ratio) {
+    para("The paper's results are functions of N_r; this sweep varies " + plan.vary.key +
+         ", so no comparison is made.");
+  } else {
+    Table t{{"figure", "paper", "this sweep", "verdict"}, {}};
+    const double max_x = pts.back().x;
+    // Fig. 2 peak.
+    if (base && pts.size() > 1) {
+      const auto peak = std::max_element(
+          pts.begin(), pts.end(), [](const Point& a, const Point& b) { return a.ratio.mean < b.ratio.mean; });
+      const std::string ours = "maximum " + fmt(peak->ratio) + " at N_r = " + fmt(peak->x);
+      std::string v;
+      if (max_x < 300) {
+        v = verdict("not testable",
+                    "the sweep stops at N_r = " + fmt(max_x) +
+                        " < 300, so a peak near 300 cannot be seen; the ratio at the largest N_r is " +
+                        fmt(pts.back().ratio));
+      } else {
+        const bool interior = &*peak != &pts.back();
+        const bool position = interior && peak->x >= 200 && peak->x <= 400;
+        const bool height = peak->ratio.mean >= 3.5 && peak->ratio.mean <= 14;
+        v = verdict(position && height   ? "agree"
+                    : position || height ? "partly"
+                                         : "disagree",
+                    std::string("peak position ") + (position ? "within" : "outside") +
+                        " N_r = 200–400 (interior maximum), height " + (height ? "within" : "outside") +
+                        " a factor 2 of 7");
+      }
+      t.rows.push_back({"Fig. 2", "non-monotonic, peak near N_r ≈ 300 at ≈ 7× the base flow rate", ours, v});
+      if (const Point* p300 = point_at(pts, 300), *p600 = point_at(pts, 600); p300 && p600) {
+        const double d = p300->ratio.mean - p600->ratio.mean,
+                     sd = std::hypot(or_zero(p300->ratio.err), or_zero(p600->ratio.err));
+        t.rows.push_back(
+            {"Fig. 2", "flow rate lower at N_r = 600 than at 300",
+             fmt(p600->ratio) + " vs " + fmt(p300->ratio),
+             verdict((sd > 0 ? d > 2 * sd : d > 0) ? "agree" : "disagree",
+                     "difference " + fmt(d) +
+                         (sd > 0 ? " (" + fmt(d / sd, 2) + " σ)" : std::string(" (no error estimate)")))});
+      }
+    } else {
+      t.rows.push_back({"Fig. 2", "peak near N_r ≈ 300 at ≈ 7×", "no N_r = 0 case or one case only",
+                        verdict("not testable", "needs N_r = 0 and other values")});
+    }
+    // Fig. 4 trends.
+    t.rows.push_back({"Fig. 4", "⟨n_pp⟩ decreases monotonically with N_r",
+                      fmt(pts.front().n_pp) + " → " + fmt(pts.back().n_pp),
+                      trend_verdict("n_pp", pts, &Point::n_pp, -1)});
+    t.rows.push_back({"Fig. 4", "⟨n_pl⟩ increases monotonically with N_r",
+                      fmt(pts.front().n_pl) + " → " + fmt(pts.back().n_pl),
+                      trend_verdict("n_pl", pts, &Point::n_pl, +1)});
+    t.rows.push_back({"Fig. 4", "⟨n_ll⟩ increases monotonically with N_r",
+                      fmt(pts.front().n_ll) + " → " + fmt(pts.back().n_ll),
+                      trend_verdict("n_ll", pts, &Point::n_ll, +1)});
+    // Fig. 3 / text: expansion.
+    {
+      const Point *p0 = point_at(pts, 0), *p300 = point_at(pts, 300);
+      if (p0 && p300) {
+        const double r = p300->thickness.mean / p0->thickness.mean;
+        const double re = std::abs(r) * std::hypot(or_zero(p300->thickness.err) / p300->thickness.mean,
+                                                   or_zero(p0->thickness.err) / p0->thickness.mean);
+        const bool overlaps = r + 2 * re >= 2 && r - 2 * re <= 3;
+        t.rows.push_back(
+            {"Fig. 3", "flow expands to 2–3× the base thickness at N_r = 300",
+             "h(300)/h(0) = " + fmt(Estimate{r, re}),
+             verdict(overlaps ? "agree" : "disagree",
+                     std::string("the ratio (± 2 σ) ") + (overlaps ? "overlaps" : "misses") + " 2–3")});
+      } else {
+        t.rows.push_back({"Fig. 3", "flow expands to 2–3× the base thickness at N_r = 300",
+                          "no N_r = 0 and 300 pair", verdict("not testable", "needs N_r = 0 and 300")});
+      }
+    }
+    // Coating at 300.
+    if (const Point* p300 = point_at(pts, 300)) {
+      t.rows.push_back(
+          {"text (Fig. 3)", "coating of bulk particles nearly complete at N_r = 300",
+           "mean coverage " + fmt(p300->coverage) + ", fully coated fraction " + fmt(p300->coated),
+           verdict(p300->coverage.mean > 0.9 ? "agree" : "disagree",
+                   "mean coverage " + std::string(p300->coverage.mean > 0.9 ? "above" : "below") +
+                       " 0.9 (see the geometric bound in the coverage table)")});
+    }
+    table(std::move(t));
+    para(
+        "Verdicts are computed from the numbers above: a trend agrees when the change from the smallest to "
+        "the "
+        "largest N_r exceeds 2 standard errors in the paper's direction and no step goes the other way by "
+        "more "
+        "than 2 standard errors; errors of cases that are not steady are not meaningful error bars of a "
+        "steady "
+        "state.");
+  }
+
+  // Run parameters and reductions.
+  heading("## Run parameters and reductions from the paper");
+  {
+    const auto span = [&](auto get) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (const auto& r : results) {
+        lo = std::min(lo, static_cast<double>(get(r.c->scene)));
+        hi = std::max(hi, static_cast<double>(get(r.c->scene)));
+      }
+      return lo == hi ? fmt(lo, 6) : fmt(lo, 6) + " – " + fmt(hi, 6);
+    };
+    double window_lo = INFINITY, window_hi = -INFINITY, instants_lo = INFINITY, instants_hi = -INFINITY,
+           wall = 0;
+    for (const auto& r : results) {
+      const double w =
+          number_at(r.summary, {"window", "to_time"}) - number_at(r.summary, {"window", "from_time"});
+      window_lo = std::min(window_lo, w);
+      window_hi = std::max(window_hi, w);
+      instants_lo = std::min(instants_lo, number_at(r.summary, {"instants"}));
+      instants_hi = std::max(instants_hi, number_at(r.summary, {"instants"}));
+      wall += or_zero(number_at(r.case_info, {"run", "wall_seconds"}));
+    }
+    const auto range = [](double lo, double hi) {
+      return lo == hi ? fmt(lo, 4) : fmt(lo, 4) + " – " + fmt(hi, 4);
+    };
+    Table t{{"quantity", "paper", "this sweep"}, {}};
+    t.rows.push_back({"box (periodic x, y)", "5 × 5 d_p",
+                      span([](const io::Scene& s) { return s.length_x; }) + " × " +
+                          span([](const io::Scene& s) { return s.length_y; }) + " d_p"});
+    t.rows.push_back(
+        {"fill height", "≈ 7 d_p", span([](const io::Scene& s) { return s.fill_height; }) + " d_p"});
+    t.rows.push_back(
+        {"inclination", "24°", span([](const io::Scene& s) { return s.inclination_deg; }) + "°"});
+    t.rows.push_back({"bulk particles", "180 (108,000 particles at N_r = 600)",
+                      span([](const io::Scene& s) { return s.bulk.count; })});
+    t.rows.push_back(
+        {"lubricant particles", "N_r × bulk", span([](const io::Scene& s) { return s.lubricant.count; })});
+    t.rows.push_back({"size ratio d_p/d_l", "10",
+                      span([](const io::Scene& s) { return s.bulk.diameter / s.lubricant.diameter; })});
+    t.rows.push_back({"time step", "1e-5 τ", span([](const io::Scene& s) { return s.time_step; }) + " τ"});
+    t.rows.push_back({"settling with side walls", "until filled (not stated)",
+                      span([](const io::Scene& s) { return s.settle_time; }) + " τ"});
+    t.rows.push_back({"run length (flow)", "until steady, then ≥ 2000 d_p of mean travel",
+                      span([](const io::Scene& s) { return s.duration; }) + " τ"});
+    t.rows.push_back({"steady-state criterion", "KE within 1 % of its mean",
+                      "KE within " + span([](const io::Scene& s) { return 100 * s.steady_tolerance; }) +
+                          " % over " + span([](const io::Scene& s) { return s.steady_window; }) +
+                          " τ; reached in " + std::to_string(results.size() - unsteady.size()) + " of " +
+                          std::to_string(results.size()) + " cases"});
+    t.rows.push_back(
+        {"averaging window", "steady state, ≥ 2000 d_p of travel", range(window_lo, window_hi) + " τ"});
+    t.rows.push_back({"averaging instants", "1000", range(instants_lo, instants_hi)});
+    t.rows.push_back(
+        {"frame interval", "–", span([](const io::Scene& s) { return s.output_interval; }) + " τ"});
+    t.rows.push_back({"engine", "LIGGGHTS",
+                      results.front().summary.find("format") &&
+                              results.front().summary.find("format")->as_string() == "liggghts-dump"
+                          ? "LIGGGHTS (exported decks, dumps ingested)"
+                          : "powderflow"});
+    t.rows.push_back(
+        {"wall time of the runs", "–",
+         wall > 0 ? fmt(wall, 4) + " s (sum over cases, as recorded by the sweep)" : "not recorded"});
+    table(std::move(t));
+  }
+
+  const std::string title = "powderflow sweep: " + s0.name;
+  {
+    std::ofstream out(plan.out / "report.md");
+    out << markdown(doc);
+    if (!out) throw std::runtime_error((plan.out / "report.md").string() + ": cannot write");
+  }
+  std::ofstream out(plan.out / "report.html");
+  out << html(doc, plan.out, title);
+  if (!out) throw std::runtime_error((plan.out / "report.html").string() + ": cannot write");
+}
+
+}  // namespace powderflow::apps::sweep

@@ -1,0 +1,388 @@
+#include "apps/sweep/sweep.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "apps/initial_state.h"
+#include "io/h5md_reader.h"
+#include "io/liggghts_deck.h"
+#include "sim/chute_run.h"
+
+namespace fs = std::filesystem;
+
+namespace powderflow::apps::sweep {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t");
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(" \t") - a + 1);
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error(p.string() + ": cannot read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error(p.string() + ": cannot write");
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string number_text(double x) {
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+
+enum class TrajectoryState { kMissing, kComplete, kContinuable, kUnusable };
+
+struct TrajectoryInfo {
+  TrajectoryState state = TrajectoryState::kMissing;
+  double last_time = 0;
+};
+
+// A trajectory is complete when its last frame reaches the scene's duration
+// (within half an output interval: frames fall on multiples of it).
+TrajectoryInfo inspect_trajectory(const fs::path& traj, const io::Scene& scene) {
+  if (!fs::exists(traj)) return {};
+  std::optional<io::H5mdReader> reader;
+  try {
+    reader.emplace(traj.string());
+  } catch (const std::exception&) {
+    return {TrajectoryState::kUnusable, 0};  // killed before its first flush
+  }
+  if (reader->scene().resolved != io::to_ini(scene)) {
+    throw std::runtime_error(traj.string() +
+                             " was made with other scene parameters than this sweep's case; "
+                             "use a new --out folder (or remove the case folder)");
+  }
+  const double last = reader->num_frames() > 0 ? reader->times().back() : 0.0;
+  if (reader->num_frames() > 0 && last >= scene.duration - 0.5 * scene.output_interval) {
+    return {TrajectoryState::kComplete, last};
+  }
+  return {reader->has_checkpoint() ? TrajectoryState::kContinuable : TrajectoryState::kUnusable, last};
+}
+
+bool analysed(const Case& c) {
+  return fs::exists(c.dir / "analysis" / "summary.json") && fs::exists(c.dir / "case.json");
+}
+
+// Progress of a case at most every 30 s (sweeps run for hours in the background).
+std::function<void(const sim::RunProgress&)> progress_printer(const std::string& name) {
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  return [name, last](const sim::RunProgress& p) {
+    if (seconds_since(*last) < 30) return;
+    *last = std::chrono::steady_clock::now();
+    std::cerr << "  " << name << (p.settling ? " [filling]" : " [flow]") << " step " << p.step << "/"
+              << p.total_steps << " t = " << p.time << " tau\n";
+  };
+}
+
+// powderflow analyze into case/analysis (written to analysis.partial first, so
+// a kill leaves no summary behind that looks finished). `from`: start of the
+// averaging window; unset = analyze's own rule (recorded or detected steady state).
+void analyze_into(const Case& c, std::vector<std::string> args, std::optional<double> from) {
+  const fs::path partial = c.dir / "analysis.partial", final_dir = c.dir / "analysis";
+  fs::remove_all(partial);
+  args.insert(args.end(), {"--out", partial.string()});
+  if (from) args.insert(args.end(), {"--from", number_text(*from)});
+  cmd_analyze(args);
+  fs::remove_all(final_dir);
+  fs::rename(partial, final_dir);
+}
+
+void write_case_info(const Case& c, const Plan& plan, io::Json run, bool steady, double from_time,
+                     const std::string& rule) {
+  io::Json info;
+  info["key"] = plan.vary.key;
+  info["value"] = c.value;
+  info["value_text"] = c.value_text;
+  info["run"] = std::move(run);
+  info["window"]["steady"] = steady;
+  info["window"]["rule"] = rule;
+  info["window"]["from_time"] = from_time;
+  write_text(c.dir / "case.json", info.dump());
+}
+
+}  // namespace
+
+Vary parse_vary(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos) {
+    throw std::runtime_error("--vary '" + text +
+                             "': expected key=v1,v2,..., e.g. lubricant.number_ratio=0,100,300");
+  }
+  Vary v;
+  v.key = trim(text.substr(0, eq));
+  bool known = false;
+  for (const auto& k : io::scene_keys()) known = known || k.key == v.key;
+  if (!known) {
+    throw std::runtime_error("--vary: unknown scene key '" + v.key +
+                             "' (see docs/scene-format.md for the keys)");
+  }
+  std::stringstream list(text.substr(eq + 1));
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    item = trim(item);
+    std::size_t used = 0;
+    double x = NAN;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (item.empty() || used != item.size() || !std::isfinite(x)) {
+      throw std::runtime_error("--vary " + v.key + ": '" + item + "' is not a number (expected e.g. " +
+                               v.key + "=0,100,300)");
+    }
+    if (std::find(v.values.begin(), v.values.end(), x) != v.values.end()) {
+      throw std::runtime_error("--vary " + v.key + ": value " + item + " given twice");
+    }
+    v.value_texts.push_back(item);
+    v.values.push_back(x);
+  }
+  if (v.values.empty() || text.back() == ',') {
+    throw std::runtime_error("--vary " + v.key + ": expected a comma-separated list of numbers after '='");
+  }
+  return v;
+}
+
+std::vector<Case> make_cases(const Plan& plan) {
+  std::vector<Case> cases;
+  for (std::size_t k = 0; k < plan.vary.values.size(); ++k) {
+    Case c;
+    c.value_text = plan.vary.value_texts[k];
+    c.value = plan.vary.values[k];
+    c.dir = plan.out / ("case_" + plan.vary.key + "=" + c.value_text);
+    auto overrides = plan.overrides;
+    overrides.push_back(plan.vary.key + "=" + c.value_text);  // last: the varied key wins over --set
+    c.scene = io::read_scene(plan.scene_path, overrides);
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
+
+void write_plan(const Plan& plan) {
+  io::Json j;
+  j["scene"] = fs::absolute(plan.scene_path).string();
+  j["key"] = plan.vary.key;
+  for (const auto& v : plan.vary.value_texts) j["values"].push_back(v);
+  j["overrides"] = io::Json::array();
+  for (const auto& o : plan.overrides) j["overrides"].push_back(o);
+  const fs::path path = plan.out / "sweep.json";
+  if (fs::exists(path)) {
+    const io::Json old = io::Json::parse(read_text(path), path.string());
+    if (old.dump() != j.dump()) {
+      throw std::runtime_error(
+          path.string() + " holds another sweep (scene, --vary or --set differ); use a new --out folder");
+    }
+    return;
+  }
+  fs::create_directories(plan.out);
+  write_text(path, j.dump());
+}
+
+Plan read_plan(const fs::path& out) {
+  const fs::path path = out / "sweep.json";
+  if (!fs::exists(path))
+    throw std::runtime_error(path.string() + ": not found (not a powderflow sweep folder?)");
+  const io::Json j = io::Json::parse(read_text(path), path.string());
+  Plan plan;
+  plan.out = out;
+  plan.scene_path = j.find("scene")->as_string();
+  std::string vary = j.find("key")->as_string() + "=";
+  for (const auto& v : j.find("values")->as_array()) vary += v.as_string() + ",";
+  vary.pop_back();
+  plan.vary = parse_vary(vary);
+  for (const auto& o : j.find("overrides")->as_array()) plan.overrides.push_back(o.as_string());
+  return plan;
+}
+
+void log_line(const fs::path& out, const std::string& message) {
+  const std::string line = utc_now() + " " + message;
+  std::ofstream(out / "sweep.log", std::ios::app) << line << "\n";
+  std::cerr << "sweep: " << line << "\n";
+}
+
+void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
+  omp_set_num_threads(threads);
+  for (const auto& c : cases) {
+    const std::string name = c.dir.filename().string();
+    fs::create_directories(c.dir);
+    write_text(c.dir / "scene.ini", io::to_ini(c.scene));
+    const fs::path traj = c.dir / "run.h5";
+    const TrajectoryInfo before = inspect_trajectory(traj, c.scene);
+    if (before.state == TrajectoryState::kComplete && analysed(c)) {
+      log_line(plan.out, name + ": skipped (finished: trajectory complete, analysis present)");
+      continue;
+    }
+    io::Json run = io::Json::object();
+    if (before.state != TrajectoryState::kComplete) {
+      sim::RunOptions options;
+      options.output = traj.string();
+      options.progress = progress_printer(name);
+      const auto t0 = std::chrono::steady_clock::now();
+      sim::RunSummary s;
+      if (before.state == TrajectoryState::kContinuable) {
+        log_line(plan.out,
+                 name + ": continuing from its checkpoint (t = " + number_text(before.last_time) + " tau)");
+        s = sim::continue_chute(traj.string(), options);
+        run["action"] = "continued";
+      } else {
+        log_line(plan.out, name + ": running");
+        options.overwrite = true;  // a missing file, or one killed before its first checkpoint
+        s = sim::run_chute(c.scene, options);
+        run["action"] = "ran";
+      }
+      run["wall_seconds"] = seconds_since(t0);
+      run["particle_steps_per_second"] = s.particle_steps_per_second;
+      run["settle_steps"] = s.settle_steps;
+      run["flow_steps"] = s.flow_steps;
+      log_line(plan.out, name + ": run finished in " + number_text(std::round(seconds_since(t0))) + " s");
+    } else {
+      run["action"] = "trajectory already complete";
+    }
+    run["threads"] = threads;
+
+    std::optional<double> steady_time;
+    double first = 0, last = 0;
+    {
+      const io::H5mdReader reader(traj.string());
+      steady_time = reader.steady_state_time();
+      if (reader.num_frames() == 0) throw std::runtime_error(traj.string() + ": no frames");
+      first = reader.times().front();
+      last = reader.times().back();
+    }
+    const double half = 0.5 * (first + last);
+    analyze_into(c, {traj.string()}, steady_time ? std::nullopt : std::optional<double>(half));
+    write_case_info(
+        c, plan, run, steady_time.has_value(), steady_time.value_or(half),
+        steady_time ? "steady state recorded by the engine" : "last half of the run (no steady state)");
+    log_line(plan.out, name + ": analysed");
+  }
+}
+
+void export_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
+  std::string names;
+  for (const auto& c : cases) {
+    const std::string name = c.dir.filename().string();
+    names += " " + name;
+    fs::create_directories(c.dir);
+    write_text(c.dir / "scene.ini", io::to_ini(c.scene));
+    const fs::path deck = c.dir / "in.scene";
+    if (fs::exists(deck) && fs::exists(c.dir / io::LiggghtsDeckOptions{}.data_file)) {
+      log_line(plan.out, name + ": skipped (LIGGGHTS deck present)");
+      continue;
+    }
+    const io::Frame initial = settled_initial_state(c.scene, true);
+    // Written to a temporary name first: a kill leaves no deck that looks finished.
+    io::write_liggghts_deck(c.scene, initial, (c.dir / "in.scene.partial").string(),
+                            io::LiggghtsDeckOptions{}, true);
+    fs::rename(c.dir / "in.scene.partial", deck);
+    log_line(plan.out,
+             name + ": LIGGGHTS deck written (" + std::to_string(initial.particles.size()) + " particles)");
+  }
+  const std::size_t n = cases.size();
+  write_text(plan.out / "slurm_array.sh",
+             "#!/bin/bash\n"
+             "# One Slurm array task per sweep case: sbatch slurm_array.sh (from this folder).\n"
+             "#SBATCH --job-name=powderflow-sweep\n"
+             "#SBATCH --array=0-" +
+                 std::to_string(n - 1) +
+                 "\n"
+                 "#SBATCH --ntasks=4\n"
+                 "#SBATCH --time=48:00:00\n"
+                 "#SBATCH --output=slurm-%A_%a.out\n"
+                 "set -e\n"
+                 "cases=(" +
+                 names +
+                 " )\n"
+                 "cd \"${SLURM_SUBMIT_DIR:-$(dirname \"$0\")}/${cases[$SLURM_ARRAY_TASK_ID]}\"\n"
+                 "srun liggghts -in in.scene > liggghts.log\n");
+  write_text(plan.out / "run_all.sh",
+             "#!/bin/sh\n"
+             "# Every sweep case with LIGGGHTS under MPI, one after another.\n"
+             "# NP=4 sh run_all.sh; as root: MPIRUN='mpirun --allow-run-as-root' sh run_all.sh\n"
+             "# Then: powderflow sweep --ingest .\n"
+             "set -e\n"
+             "cd \"$(dirname \"$0\")\"\n"
+             "for c in" +
+                 names +
+                 "; do\n"
+                 "  (cd \"$c\" && ${MPIRUN:-mpirun} -np ${NP:-2} liggghts -in in.scene > liggghts.log)\n"
+                 "done\n");
+  fs::permissions(plan.out / "slurm_array.sh", fs::perms::owner_exec | fs::perms::group_exec,
+                  fs::perm_options::add);
+  fs::permissions(plan.out / "run_all.sh", fs::perms::owner_exec | fs::perms::group_exec,
+                  fs::perm_options::add);
+  log_line(plan.out, "wrote slurm_array.sh (--array=0-" + std::to_string(n - 1) + ") and run_all.sh");
+}
+
+void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
+  for (const auto& c : cases) {
+    const std::string name = c.dir.filename().string();
+    const fs::path dump = c.dir / io::LiggghtsDeckOptions{}.dump_file;
+    if (!fs::exists(dump)) {
+      throw std::runtime_error(dump.string() + ": no LIGGGHTS dump (run run_all.sh or slurm_array.sh first)");
+    }
+    const std::vector<std::string> args = {dump.string(), "--species-map", "1=bulk,2=lubricant,3=bed", "--dt",
+                                           number_text(c.scene.time_step)};
+    io::Json run;
+    run["action"] = "LIGGGHTS dump ingested";
+    // LIGGGHTS records no steady-state time: analyze detects it from the
+    // kinetic energy; without one, the last half of the run (dump times are
+    // step * dt from the deck's start).
+    try {
+      analyze_into(c, args, std::nullopt);
+      write_case_info(c, plan, run, true, NAN, "steady state detected from the kinetic energy");
+    } catch (const std::runtime_error& e) {
+      if (std::string(e.what()).find("no steady state") == std::string::npos) throw;
+      const double half = 0.5 * c.scene.duration;
+      analyze_into(c, args, half);
+      write_case_info(c, plan, run, false, half, "last half of the run (no steady state)");
+    }
+    log_line(plan.out, name + ": LIGGGHTS dump analysed");
+  }
+}
+
+CaseResult load_result(const Case& c) {
+  const fs::path summary = c.dir / "analysis" / "summary.json", info = c.dir / "case.json";
+  if (!fs::exists(summary) || !fs::exists(info)) {
+    throw std::runtime_error(c.dir.string() + ": not analysed yet (no analysis/summary.json or case.json)");
+  }
+  CaseResult r;
+  r.c = &c;
+  r.summary = io::Json::parse(read_text(summary), summary.string());
+  r.case_info = io::Json::parse(read_text(info), info.string());
+  const io::Json* w = r.case_info.find("window");
+  r.steady = w && w->find("steady") && w->find("steady")->dump() == "true";
+  return r;
+}
+
+}  // namespace powderflow::apps::sweep

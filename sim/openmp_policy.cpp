@@ -1,0 +1,16 @@
+#include "sim/openmp_policy.h"
+
+#include <unistd.h>
+
+#include <cstdlib>
+
+namespace powderflow::sim {
+
+void prefer_passive_openmp_wait(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
+  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+  execv("/proc/self/exe", argv);  // only returns on failure
+  unsetenv("OMP_WAIT_POLICY");
+}
+
+}  // namespace powderflow::sim

@@ -1,0 +1,2 @@
+# tests for apps/ (end to end through the powderflow program)
+powderflow_add_test(apps_cmd_sweep_test LABEL regression SOURCES cmd_sweep_test.cpp LIBS powderflow::io)

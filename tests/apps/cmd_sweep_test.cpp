@@ -1,0 +1,338 @@
+// End-to-end: `powderflow sweep` on the demo scene (24 bulk particles, a few
+// hundred steps per case): the report and its sections, resuming a killed
+// sweep, bad --vary, the report in a real browser, and the LIGGGHTS path
+// under mpirun.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "io/h5md_reader.h"
+#include "io/json.h"
+
+namespace powderflow {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kScene = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+// Short cases: 0.02 tau settling + 0.04 tau flow at the demo's dt = 1e-5,
+// a frame (and a checkpoint) every 0.005 tau.
+const std::string kShort =
+    " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.005 --set "
+    "run.flush_every=1";
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("powderflow_sweep_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+int shell(const std::string& cmd, const fs::path& log) {
+  const int status = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int sweep(const std::string& args, const fs::path& log) {
+  return shell(std::string(POWDERFLOW_BINARY) + " sweep " + args, log);
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+io::Json summary_of(const fs::path& case_dir) {
+  return io::Json::parse(read_text(case_dir / "analysis" / "summary.json"), "summary.json");
+}
+
+double at(const io::Json& j, std::initializer_list<const char*> path) {
+  const io::Json* v = &j;
+  for (const char* key : path) {
+    v = v->find(key);
+    if (v == nullptr) throw std::runtime_error(std::string("summary has no ") + key);
+  }
+  return v->as_number();
+}
+
+std::string decode_base64(const std::string& text) {
+  std::string out;
+  int bits = 0;
+  unsigned value = 0;
+  for (const char c : text) {
+    const auto pos = std::string("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/").find(c);
+    if (pos == std::string::npos) break;  // '=' padding
+    value = (value << 6) | static_cast<unsigned>(pos);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += static_cast<char>((value >> bits) & 0xff);
+    }
+  }
+  return out;
+}
+
+const std::string kCase0 = "case_lubricant.number_ratio=0";
+const std::string kCase100 = "case_lubricant.number_ratio=100";
+
+// One uninterrupted tiny sweep shared by the tests that read it. ctest runs
+// each test in its own process: the first makes the sweep, the others find it
+// finished (the sweep skips finished cases) unless it is older than the
+// programs, i.e. made by a previous build. A lock serialises ctest -j.
+class TinySweep : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / "powderflow_sweep_test_tiny");
+    fs::create_directories(*dir_);
+    const int lock = open((*dir_ / "lock").c_str(), O_CREAT | O_RDWR, 0644);
+    flock(lock, LOCK_EX);
+    const fs::path plan = *dir_ / "out" / "sweep.json";
+    if (fs::exists(plan) && (fs::last_write_time(plan) < fs::last_write_time(POWDERFLOW_BINARY) ||
+                             fs::last_write_time(plan) < fs::last_write_time("/proc/self/exe"))) {
+      fs::remove_all(*dir_ / "out");
+    }
+    status_ =
+        sweep(kScene + " --vary lubricant.number_ratio=0,10,100 --out " + (*dir_ / "out").string() + kShort,
+              *dir_ / "log.txt");
+    flock(lock, LOCK_UN);
+    close(lock);
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path out() { return *dir_ / "out"; }
+  static inline fs::path* dir_ = nullptr;
+  static inline int status_ = -1;
+};
+
+TEST_F(TinySweep, ProducesTheReportWithAllSections) {
+  ASSERT_EQ(status_, 0) << read_text(*dir_ / "log.txt");
+  const std::string md = read_text(out() / "report.md");
+  for (const char* section : {"## Results per case", "## Steady state: kinetic energy", "## Fig. 2",
+                              "## Fig. 3", "## Fig. 4", "## Coating coverage", "fully coated (> 90 %)",
+                              "free lubricant", "## Packing-fraction and velocity profiles",
+                              "## Comparison with the paper", "## Run parameters and reductions"}) {
+    EXPECT_NE(md.find(section), std::string::npos) << "report.md lacks " << section;
+  }
+  // Fig. 3 shows the paper's N_r that the sweep has: 0 and 100, not 10.
+  EXPECT_TRUE(fs::exists(out() / "figures" / "fig3_snapshot_0.png"));
+  EXPECT_TRUE(fs::exists(out() / "figures" / "fig3_snapshot_100.png"));
+  EXPECT_FALSE(fs::exists(out() / "figures" / "fig3_snapshot_10.png"));
+  // 0.04 tau of flow is far from steady: the report must say so.
+  EXPECT_NE(md.find("**Not steady:**"), std::string::npos);
+  // Lubricant counts are N_r x 24 bulk particles (the scene).
+  EXPECT_NE(md.find("| 10 | 24 | 240 |"), std::string::npos);
+  EXPECT_NE(md.find("| 100 | 24 | 2400 |"), std::string::npos);
+  // The averaging window is the last half of the flow: from 0.02 tau.
+  for (const auto& c : {kCase0, kCase100}) {
+    EXPECT_NEAR(at(summary_of(out() / c), {"window", "from_time"}), 0.02, 1e-9) << c;
+  }
+  // Q_p/Q_p0 of the base case is 1 by definition.
+  EXPECT_NE(md.find("| 0 | 24 | 0 |"), std::string::npos);
+}
+
+TEST_F(TinySweep, HtmlIsSelfContainedAndEmbedsTheSameImages) {
+  ASSERT_EQ(status_, 0);
+  const std::string html = read_text(out() / "report.html");
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  // Plain searches: std::regex recurses per character and overflows the stack on long data URIs.
+  const std::string md = read_text(out() / "report.md");
+  std::vector<std::string> files;
+  for (auto p = md.find("](figures/"); p != std::string::npos; p = md.find("](figures/", p + 1)) {
+    files.push_back(md.substr(p + 2, md.find(')', p) - p - 2));
+  }
+  std::vector<std::string> embedded;
+  const std::string prefix = "src=\"data:image/png;base64,";
+  for (auto p = html.find("<img"); p != std::string::npos; p = html.find("<img", p + 1)) {
+    const auto src = html.find(prefix, p);
+    ASSERT_NE(src, std::string::npos) << "an <img> without a PNG data URI";
+    const auto begin = src + prefix.size();
+    embedded.push_back(html.substr(begin, html.find('"', begin) - begin));
+  }
+  ASSERT_EQ(embedded.size(), files.size());
+  ASSERT_GE(files.size(), 10u);  // KE, Figs. 2, 3 (x2), 4, coverage x2, profiles x2, thickness
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    EXPECT_EQ(decode_base64(embedded[k]), read_text(out() / files[k])) << files[k];
+  }
+}
+
+// The report in a real browser: scripts/report_check.sh (headless Chromium,
+// offline). A copy with one image's data cut short must fail the check.
+TEST_F(TinySweep, OpensInHeadlessChromiumAndABrokenImageFails) {
+  ASSERT_EQ(status_, 0);
+  const std::string check = std::string(POWDERFLOW_SOURCE_DIR) + "/scripts/report_check.sh ";
+  const int ok = shell("sh " + check + (out() / "report.html").string(), *dir_ / "check.txt");
+  if (ok == 77)
+    GTEST_SKIP() << "chromium is not installed (apt-get install chromium): "
+                 << read_text(*dir_ / "check.txt");
+  EXPECT_EQ(ok, 0) << read_text(*dir_ / "check.txt");
+
+  std::string html = read_text(out() / "report.html");
+  const auto data = html.find("base64,") + 7;
+  html.replace(data, 64, "AAAA");  // the PNG signature and header are gone
+  std::ofstream(*dir_ / "broken.html") << html;
+  const int broken = shell("sh " + check + (*dir_ / "broken.html").string(), *dir_ / "broken.txt");
+  EXPECT_EQ(broken, 1) << read_text(*dir_ / "broken.txt");
+  EXPECT_NE(read_text(*dir_ / "broken.txt").find("broken=1"), std::string::npos)
+      << read_text(*dir_ / "broken.txt");
+}
+
+// Kill the sweep once the first case is analysed and the second has a
+// checkpoint; the rerun must skip the first, continue the second, and end with
+// the summaries of the uninterrupted sweep.
+TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
+  ASSERT_EQ(status_, 0);
+  const fs::path dir = scratch("resume"), killed = dir / "out";
+  const std::string args = kScene + " --vary lubricant.number_ratio=0,100 --out " + killed.string() + kShort;
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string("exec ") + POWDERFLOW_BINARY + " sweep " + args + " > " +
+                            (dir / "first.txt").string() + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  bool second_has_checkpoint = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!second_has_checkpoint && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (read_text(killed / "sweep.log").find(kCase0 + ": analysed") == std::string::npos) continue;
+    try {
+      const io::H5mdReader r((killed / kCase100 / "run.h5").string());
+      second_has_checkpoint = r.has_checkpoint() && r.num_frames() >= 3;
+    } catch (const std::exception&) {
+      // not created or not flushed yet
+    }
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(second_has_checkpoint) << read_text(dir / "first.txt");
+  ASSERT_FALSE(fs::exists(killed / kCase100 / "analysis" / "summary.json"));
+  const auto h5_time = fs::last_write_time(killed / kCase0 / "run.h5");
+  const auto summary_time = fs::last_write_time(killed / kCase0 / "analysis" / "summary.json");
+
+  ASSERT_EQ(sweep(args, dir / "second.txt"), 0) << read_text(dir / "second.txt");
+  const std::string log = read_text(killed / "sweep.log");
+  EXPECT_NE(log.find(kCase0 + ": skipped (finished"), std::string::npos) << log;
+  EXPECT_NE(log.find(kCase100 + ": continuing from its checkpoint"), std::string::npos) << log;
+  EXPECT_EQ(fs::last_write_time(killed / kCase0 / "run.h5"), h5_time);
+  EXPECT_EQ(fs::last_write_time(killed / kCase0 / "analysis" / "summary.json"), summary_time);
+  EXPECT_TRUE(fs::exists(killed / "report.html"));
+
+  // Same physics as the uninterrupted sweep (its cases 0 and 100).
+  for (const auto& c : {kCase0, kCase100}) {
+    const io::Json a = summary_of(killed / c), b = summary_of(out() / c);
+    for (const auto& path :
+         std::vector<std::initializer_list<const char*>>{{"flow", "flow_rate_bulk", "mean"},
+                                                         {"flow", "thickness", "mean"},
+                                                         {"contacts", "n_pp", "mean"},
+                                                         {"contacts", "n_pl", "mean"},
+                                                         {"contacts", "n_ll", "mean"},
+                                                         {"coverage", "mean", "mean"},
+                                                         {"kinetic_energy", "translational", "mean"}}) {
+      const double x = at(a, path), y = at(b, path);
+      EXPECT_NEAR(x, y, 1e-9 * std::max(1.0, std::abs(y)))
+          << c << " " << *path.begin() << "." << *(path.begin() + 1);
+    }
+  }
+}
+
+TEST(SweepArguments, BadVaryIsAClearError) {
+  const fs::path dir = scratch("bad");
+  const std::map<std::string, std::string> cases = {
+      {"lubricant.nmber_ratio=0,100", "unknown scene key 'lubricant.nmber_ratio'"},
+      {"lubricant.number_ratio=0,abc", "'abc' is not a number"},
+      {"lubricant.number_ratio=0,,100", "'' is not a number"},
+      {"lubricant.number_ratio=0,100,", "expected a comma-separated list"},
+      {"lubricant.number_ratio", "expected key=v1,v2"},
+      {"lubricant.number_ratio=0,100,0", "value 0 given twice"},
+      {"lubricant.number_ratio=-5", "lubricant.number_ratio"},  // the scene's own validation
+  };
+  for (const auto& [vary, message] : cases) {
+    const fs::path out = dir / "out";
+    EXPECT_EQ(sweep(kScene + " --vary " + vary + " --out " + out.string(), dir / "log.txt"), 1) << vary;
+    const std::string log = read_text(dir / "log.txt");
+    EXPECT_NE(log.find(message), std::string::npos) << vary << ": " << log;
+    EXPECT_FALSE(fs::exists(out)) << vary << ": a rejected sweep must not create its folder";
+  }
+}
+
+// --liggghts: decks settled in our engine, run by LIGGGHTS under mpirun
+// (run_all.sh) and through the Slurm array script with srun standing in for
+// mpirun, then ingested into the same report.
+TEST(SweepLiggghts, DecksRunUnderMpirunAndIngestIntoTheReport) {
+  if (std::system("command -v liggghts > /dev/null && command -v mpirun > /dev/null") != 0) {
+    GTEST_SKIP()
+        << "liggghts or mpirun not installed (apt-get install --no-install-recommends liggghts openmpi-bin)";
+  }
+  const fs::path dir = scratch("liggghts"), out = dir / "out";
+  // 300 steps of flow, a dump every 50.
+  const std::string tiny =
+      " --set fill.settle_time=0.01 --set run.duration=0.003 --set run.output_interval=0.0005";
+  ASSERT_EQ(sweep(kScene + " --vary lubricant.number_ratio=0,10 --out " + out.string() + " --liggghts" + tiny,
+                  dir / "export.txt"),
+            0)
+      << read_text(dir / "export.txt");
+  const std::string slurm = read_text(out / "slurm_array.sh");
+  EXPECT_NE(slurm.find("#SBATCH --array=0-1\n"), std::string::npos) << slurm;
+  EXPECT_NE(slurm.find("srun liggghts -in in.scene"), std::string::npos);
+  for (const auto& c : {"case_lubricant.number_ratio=0", "case_lubricant.number_ratio=10"}) {
+    EXPECT_TRUE(fs::exists(out / c / "in.scene")) << c;
+    EXPECT_TRUE(fs::exists(out / c / "data.scene")) << c;
+  }
+
+  const std::string mpirun = "mpirun --allow-run-as-root --oversubscribe";
+  ASSERT_EQ(shell("MPIRUN='" + mpirun + "' NP=2 sh " + (out / "run_all.sh").string(), dir / "run_all.txt"), 0)
+      << read_text(dir / "run_all.txt");
+  // The array script, task 1, with a stand-in srun.
+  fs::create_directories(dir / "bin");
+  std::ofstream(dir / "bin" / "srun") << "#!/bin/sh\nexec " << mpirun << " -np 2 \"$@\"\n";
+  fs::permissions(dir / "bin" / "srun", fs::perms::owner_all);
+  const auto before = fs::last_write_time(out / "case_lubricant.number_ratio=10" / "dump.scene");
+  ASSERT_EQ(shell("PATH=" + (dir / "bin").string() + ":$PATH SLURM_ARRAY_TASK_ID=1 SLURM_SUBMIT_DIR=" +
+                      out.string() + " bash " + (out / "slurm_array.sh").string(),
+                  dir / "slurm.txt"),
+            0)
+      << read_text(dir / "slurm.txt");
+  EXPECT_NE(fs::last_write_time(out / "case_lubricant.number_ratio=10" / "dump.scene"), before);
+
+  ASSERT_EQ(sweep("--ingest " + out.string(), dir / "ingest.txt"), 0) << read_text(dir / "ingest.txt");
+  const std::string md = read_text(out / "report.md");
+  for (const char* section : {"## Fig. 2", "## Fig. 3", "## Fig. 4", "## Comparison with the paper",
+                              "LIGGGHTS (exported decks, dumps ingested)"}) {
+    EXPECT_NE(md.find(section), std::string::npos) << section;
+  }
+  // The same tiny case in our engine: from the same settled state, 0.003 tau
+  // later the two engines must agree on the flow rate and the coating.
+  const fs::path ours = dir / "ours";
+  ASSERT_EQ(
+      sweep(kScene + " --vary lubricant.number_ratio=0,10 --out " + ours.string() + tiny, dir / "ours.txt"),
+      0)
+      << read_text(dir / "ours.txt");
+  for (const auto& c : {"case_lubricant.number_ratio=0", "case_lubricant.number_ratio=10"}) {
+    const io::Json a = summary_of(out / c), b = summary_of(ours / c);
+    EXPECT_EQ(at(a, {"instants"}), at(b, {"instants"})) << c;
+    EXPECT_NEAR(at(a, {"flow", "flow_rate_bulk", "mean"}), at(b, {"flow", "flow_rate_bulk", "mean"}),
+                0.02 * std::abs(at(b, {"flow", "flow_rate_bulk", "mean"})))
+        << c;
+    EXPECT_NEAR(at(a, {"coverage", "mean", "mean"}), at(b, {"coverage", "mean", "mean"}), 0.01) << c;
+  }
+}
+
+}  // namespace
+}  // namespace powderflow
