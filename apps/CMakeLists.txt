@@ -1,5 +1,6 @@
 add_executable(powderflow
   main.cpp
+  analysis_plots.cpp
   cmd_analyze.cpp
   cmd_check_scene.cpp
   cmd_export_liggghts.cpp

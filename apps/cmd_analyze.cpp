@@ -27,6 +27,7 @@
 #include "analysis/flow/flow.h"
 #include "analysis/packing/packing.h"
 #include "analysis/profiles/profiles.h"
+#include "apps/analysis_plots.h"
 #include "apps/commands.h"
 #include "io/h5md_reader.h"
 #include "io/json.h"
@@ -624,6 +625,7 @@ int cmd_analyze(const Args& args) {
       "zmax", po::value(&z_max), "upper edge of the profile bins, d_p (default: highest particle top)")(
       "gap-tolerances", po::value(&gap_list),
       "eps list for contact counts n(eps), gap < eps min(r) (default 0,1e-4,1e-3,1e-2)")(
+      "plots", "also write charts (PNG + SVG) of the profiles, coverage histogram, contacts and energy")(
       "contacts", po::bool_switch(&s.write_pairs),
       "write the pair list of every instant (contacts/contacts_STEP.csv)")(
       "coverage-method", po::value(&coverage_method), "exact (Gauss-Bonnet, default) or sampled")(
@@ -667,7 +669,11 @@ int cmd_analyze(const Args& args) {
   if (!(heaviness > 0)) throw std::runtime_error("--heaviness must be > 0");
   s.dump.lubricant_density = s.dump.bulk_density / heaviness;
   if (!(s.dump.time_step > 0)) throw std::runtime_error("--dt must be > 0");
-  return run(s);
+  const int status = run(s);
+  if (status == 0 && vm.count("plots")) {
+    for (const auto& path : write_analysis_plots(s.out_dir)) std::cout << "  chart " << path.string() << "\n";
+  }
+  return status;
 }
 
 }  // namespace powderflow::apps
