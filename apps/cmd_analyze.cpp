@@ -29,6 +29,7 @@
 #include "analysis/profiles/profiles.h"
 #include "apps/analysis_plots.h"
 #include "apps/commands.h"
+#include "apps/output_guard.h"
 #include "io/h5md_reader.h"
 #include "io/json.h"
 #include "io/liggghts_dump.h"
@@ -201,6 +202,7 @@ std::ofstream open_csv(const fs::path& path) {
 struct Settings {
   std::vector<std::string> inputs;
   std::string out_dir;
+  bool force = false;  // replace the results of an earlier analysis
   io::LiggghtsDumpOptions dump;
   std::optional<double> from;
   bool all = false;
@@ -252,8 +254,17 @@ std::pair<double, double> reference_flow_rate(const std::string& path_text) {
 
 int run(const Settings& s) {
   const Trajectory traj(s.inputs, s.dump);
-  fs::create_directories(s.out_dir);
   const fs::path out(s.out_dir);
+  {
+    std::vector<fs::path> outputs;
+    for (const char* name : {"summary.json", "kinetic_energy.csv", "contacts.csv", "coverage_series.csv",
+                             "coverage_particles.csv", "flow_series.csv", "profiles.csv",
+                             "coverage_histogram.csv", "coordination.csv", "contacts"}) {
+      outputs.push_back(out / name);
+    }
+    refuse_existing(outputs, s.force);
+  }
+  fs::create_directories(s.out_dir);
   const auto warn = [](const std::string& w) { std::cerr << "powderflow analyze: warning: " << w << "\n"; };
 
   // Pass 1: kinetic energy of every frame, and the height range.
@@ -625,6 +636,7 @@ int cmd_analyze(const Args& args) {
       "zmax", po::value(&z_max), "upper edge of the profile bins, d_p (default: highest particle top)")(
       "gap-tolerances", po::value(&gap_list),
       "eps list for contact counts n(eps), gap < eps min(r) (default 0,1e-4,1e-3,1e-2)")(
+      "force", po::bool_switch(&s.force), "overwrite the results of an earlier analysis in --out")(
       "plots", "also write charts (PNG + SVG) of the profiles, coverage histogram, contacts and energy")(
       "contacts", po::bool_switch(&s.write_pairs),
       "write the pair list of every instant (contacts/contacts_STEP.csv)")(

@@ -7,6 +7,7 @@
 
 #include "apps/commands.h"
 #include "apps/frame_selection.h"
+#include "apps/output_guard.h"
 #include "io/h5md_reader.h"
 #include "viz/frame_csv.h"
 #include "viz/vtk_export.h"
@@ -39,7 +40,7 @@ int cmd_export_vtk(const Args& args) {
   std::string coverage, coordination, contacts;
   opts.add_options()("help,h", "this help")("trajectory", po::value(&trajectory), "H5MD trajectory")(
       "out", po::value(&out), "output directory for .vtp/.pvd")(
-      "xdmf", "write TRAJ.xmf next to the trajectory")("frames", po::value<std::string>(),
+      "xdmf", "write TRAJ.xmf next to the trajectory")("force", "overwrite existing output files")("frames", po::value<std::string>(),
                                                        "frames a:b (0-based, b excluded; a: or :b)")(
       "every", po::value(&every)->default_value(1), "every K-th frame of the range")(
       "coverage", po::value(&coverage),
@@ -68,8 +69,10 @@ int cmd_export_vtk(const Args& args) {
   }
 
   const io::H5mdReader reader(trajectory);
+  const bool force = vm.count("force") > 0;
   if (xdmf) {
     const fs::path xmf = fs::path(trajectory).replace_extension(".xmf");
+    refuse_existing({xmf}, force);
     viz::write_xdmf(viz::xdmf_layout(reader, fs::path(trajectory).filename().string()), xmf);
     std::cout << "wrote " << xmf.string() << " (" << reader.num_frames() << " frames)\n";
   }
@@ -92,6 +95,15 @@ int cmd_export_vtk(const Args& args) {
   if (!contacts.empty() && !contact_dir) contact_csv.emplace(contacts);
 
   const fs::path dir(out);
+  {
+    std::vector<fs::path> outputs{dir / "particles.pvd"};
+    if (!contacts.empty()) outputs.push_back(dir / "contacts.pvd");
+    for (const std::size_t k : selected) {
+      outputs.push_back(dir / numbered("particles", k));
+      if (!contacts.empty()) outputs.push_back(dir / numbered("contacts", k));
+    }
+    refuse_existing(outputs, force);
+  }
   std::vector<viz::PvdEntry> particle_entries, contact_entries;
   for (const std::size_t k : selected) {
     const io::Frame frame = reader.read_frame(k);

@@ -8,6 +8,7 @@
 
 #include "apps/commands.h"
 #include "apps/frame_selection.h"
+#include "apps/output_guard.h"
 #include "io/h5md_reader.h"
 #include "viz/frame_csv.h"
 #include "viz/render.h"
@@ -48,7 +49,7 @@ int cmd_render(const Args& args) {
       "frame", po::value<long>(), "one frame (0-based; negative counts from the end, -1 = last); default the last")(
       "frames", po::value<std::string>(), "frames a:b (0-based, b excluded; a: or :b)")(
       "every", po::value(&every)->default_value(1), "every K-th frame of the range")(
-      "output,o", po::value(&output)->default_value("snap.png"), "PNG file")(
+      "output,o", po::value(&output)->default_value("snap.png"), "PNG file")("force", "overwrite existing images")(
       "crop", po::value(&crop), "region x0:x1,z0:z1 in d_p; default box x extent, all z")(
       "size", po::value(&size)->default_value("1600x1200"), "image WxH, pixels")(
       "color-by", po::value(&color_by)->default_value("species"), "species, velocity (|v|) or coverage")(
@@ -108,6 +109,13 @@ int cmd_render(const Args& args) {
     selected = select_frames(std::to_string(k), 1, reader.num_frames());
   }
 
+  {
+    std::vector<fs::path> outputs;
+    for (std::size_t n = 0; n < selected.size(); ++n) {
+      outputs.push_back(series ? series_name(output, n + 1) : fs::path(output));
+    }
+    refuse_existing(outputs, vm.count("force") > 0);
+  }
   viz::XzRenderer renderer(options);
   for (std::size_t n = 0; n < selected.size(); ++n) {
     const auto start = std::chrono::steady_clock::now();

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # powderflow against LIGGGHTS 3.8 on the seed scene: same settled start, same steps, same dt.
 #   bash bench/engine_vs_liggghts.sh [STEPS] [N_r list]      (defaults: 2000, "0 100 300")
-# Environment: BUILD (build dir, default build), REPEATS (3), RUN_DT (1e-5, the paper's),
-#   SETTLE_DT (2e-5), SETTLE_<N_r> (settling time in tau; defaults 5, 2, 1 for 0, 100, 300, else 0.5),
+# Environment: BUILD (build dir, default build), REPEATS (3), STEPS_<N_r> (steps for that N_r only),
+#   RUN_DT (1e-5, the paper's), SETTLE_DT (2e-5), SETTLE_<N_r> (settling time in tau; defaults 5, 2, 1 for 0, 100, 300, else 0.5),
 #   STATES (where settled states are kept between runs, default $BUILD/bench-states).
 # 1. Our engine builds the chute from the scene's seed and settles it inside the side walls at
 #    SETTLE_DT (deterministic: the same state on any thread count); the walls are removed and the
@@ -25,7 +25,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$states"
 
-median() { sort -g | awk '{a[NR]=$1} END{m=(NR%2)?a[(NR+1)/2]:(a[NR/2]+a[NR/2+1])/2; printf "%.4g %.3g-%.3g", m, a[1], a[NR]}'; }
+median() { sort -g | awk '{a[NR]=$1} END{m=(NR%2)?a[(NR+1)/2]:(a[NR/2]+a[NR/2+1])/2; printf "%.4g %.3g-%.3g\n", m, a[1], a[NR]}'; }
 
 # One LIGGGHTS run in $1 on launcher $2: prints "rate rss_mb atoms_end".
 run_liggghts() {
@@ -41,10 +41,13 @@ run_liggghts() {
 
 printf '# %s, %s (%s), %d cores, load %s\n' "$(date -u +%Y-%m-%dT%H:%MZ)" "$(uname -n)" \
   "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)" "$(nproc)" "$(cut -d' ' -f1-3 /proc/loadavg)"
-printf '# %d steps at dt=%s from a state settled at dt=%s; %d interleaved repeats, median (min-max)\n' \
-  "$steps" "$run_dt" "$settle_dt" "$repeats"
-printf '%-5s %-20s %8s %8s %26s %9s\n' "N_r" "engine" "mobile" "contacts" "particle-steps/s" "peak_MB"
+printf '# dt=%s from a state settled at dt=%s; %d interleaved repeats, median (min-max)\n' \
+  "$run_dt" "$settle_dt" "$repeats"
+printf '%-5s %6s %-20s %8s %8s %26s %9s\n' "N_r" "steps" "engine" "mobile" "contacts" "particle-steps/s" "peak_MB"
+all_steps=$steps
 for nr in $nrs; do
+  var=STEPS_$nr
+  steps=${!var:-$all_steps}
   scene=examples/seed_nr$nr.ini
   default_settle=0.5
   case $nr in 0) default_settle=5 ;; 100) default_settle=2 ;; 300) default_settle=1 ;; esac
@@ -79,13 +82,13 @@ for nr in $nrs; do
   for engine in liggghts-serial liggghts-mpi2 powderflow-1thread powderflow-2thread; do
     read -r med range < <(awk -v e="$engine" '$1==e{print $2}' "$dir/results" | median)
     rss=$(awk -v e="$engine" '$1==e && $3>m{m=$3} END{print m}' "$dir/results")
-    printf '%-5s %-20s %8s %8s %10s (%13s) %9s\n' "$nr" "$engine" "$(cat "$dir/mobile")" \
+    printf '%-5s %6s %-20s %8s %8s %10s (%13s) %9s\n' "$nr" "$steps" "$engine" "$(cat "$dir/mobile")" \
       "$(cat "$dir/contacts")" "$med" "$range" "$rss"
     if [[ $engine == liggghts* ]]; then
       if awk -v a="$med" -v b="$best_lg" 'BEGIN{exit !(a>b)}'; then best_lg=$med; rss_lg=$rss; fi
     elif awk -v a="$med" -v b="$best_pf" 'BEGIN{exit !(a>b)}'; then best_pf=$med; rss_pf=$rss; fi
   done
-  printf '%-5s %-20s %s\n' "$nr" "ratio best/best" \
+  printf '%-5s %6s %-20s %s\n' "$nr" "$steps" "ratio best/best" \
     "$(awk -v a="$best_pf" -v b="$best_lg" -v m="$rss_pf" -v n="$rss_lg" \
       'BEGIN{printf "speed %.2f, peak memory %.2f", a/b, m/n}')"
 done

@@ -10,6 +10,6 @@ mkdir -p "$out"
 pf=build/apps/powderflow
 "$pf" run examples/demo.ini -o "$out/run.h5" --force --quiet
 "$pf" info "$out/run.h5"
-"$pf" analyze "$out/run.h5" --out "$out/analysis" --all --plots
-"$pf" render "$out/run.h5" --frame -1 -o "$out/snapshot.png"
+"$pf" analyze "$out/run.h5" --out "$out/analysis" --all --plots --force
+"$pf" render "$out/run.h5" --frame -1 -o "$out/snapshot.png" --force
 echo "demo: wrote $out/run.h5 (trajectory), $out/analysis/ (CSV + summary.json), $out/snapshot.png"

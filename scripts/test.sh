@@ -4,5 +4,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-cd build
-ctest --output-on-failure -j"$(nproc)"
+(cd build && ctest --output-on-failure -j"$(nproc)")
+
+# Stage 2: unit and verification tests under AddressSanitizer + UBSan
+# (docs/reliability.md). Leaks are errors; tests/lsan.supp lists the
+# third-party libraries whose leaks are suppressed, never our code.
+cmake -S . -B build-asan -DPOWDERFLOW_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build build-asan -j"$(nproc)"
+(cd build-asan &&
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+  LSAN_OPTIONS=suppressions="$PWD/../tests/lsan.supp" \
+  ctest --output-on-failure -j"$(nproc)" -L 'unit|verification')

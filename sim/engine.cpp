@@ -142,6 +142,10 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
     }
   }
 
+  for (int s = 0; s < io::kNumSpecies; ++s) {
+    side_wall_laws_[s] = laws_[s][io::kBed];
+    side_wall_laws_[s].cohesion = 0.0;
+  }
   wall_shear_.assign_zero(n);
   side_shear_lo_.assign_zero(n);
   side_shear_hi_.assign_zero(n);
@@ -323,7 +327,7 @@ void Engine::pair_pass(double &worst) {
   }
 }
 
-void Engine::wall_contact(std::size_t i, int axis, double sign, double gap, PairShear &shear,
+void Engine::wall_contact(const PairLaw &law, std::size_t i, int axis, double sign, double gap, PairShear &shear,
                           std::size_t slot, double &fx, double &fy, double &fz, double &tx, double &ty,
                           double &tz, double &worst) const {
   const double r = p_.radius[i];
@@ -342,7 +346,7 @@ void Engine::wall_contact(std::size_t i, int axis, double sign, double gap, Pair
   in.n[axis] = sign;
   in.v_rel = Vec3(p_.vx[i], p_.vy[i], p_.vz[i]) - (r * Vec3(p_.wx[i], p_.wy[i], p_.wz[i])).cross(in.n);
   Vec3 xi(shear.sx[slot], shear.sy[slot], shear.sz[slot]);
-  const ContactOutput out = evaluate_contact(laws_[p_.species[i]][io::kBed], in, xi, dt_);
+  const ContactOutput out = evaluate_contact(law, in, xi, dt_);
   shear.sx[slot] = xi.x();
   shear.sy[slot] = xi.y();
   shear.sz[slot] = xi.z();
@@ -426,14 +430,14 @@ void Engine::compute_forces(bool second_half_kick) {
       const auto i = static_cast<std::size_t>(k);
       if (backing) {
         if (pz[k] < r) {
-          wall_contact(i, 2, 1.0, pz[k], wall_shear_, i, fx, fy, fz, tx, ty, tz, worst);
+          wall_contact(laws_[p_.species[i]][io::kBed], i, 2, 1.0, pz[k], wall_shear_, i, fx, fy, fz, tx, ty, tz, worst);
         } else {
           wsx[k] = wsy[k] = wsz[k] = 0.0;
         }
       }
       if (sides) {
-        wall_contact(i, 0, 1.0, px[k] - lox, side_shear_lo_, i, fx, fy, fz, tx, ty, tz, worst);
-        wall_contact(i, 0, -1.0, lox + lx - px[k], side_shear_hi_, i, fx, fy, fz, tx, ty, tz, worst);
+        wall_contact(side_wall_laws_[p_.species[i]], i, 0, 1.0, px[k] - lox, side_shear_lo_, i, fx, fy, fz, tx, ty, tz, worst);
+        wall_contact(side_wall_laws_[p_.species[i]], i, 0, -1.0, lox + lx - px[k], side_shear_hi_, i, fx, fy, fz, tx, ty, tz, worst);
       }
       out_fx[k] = fx;
       out_fy[k] = fy;

@@ -98,8 +98,8 @@ class Engine {
   void compute_forces(bool second_half_kick);
   template <io::NormalModel kNormal, io::TangentialModel kTangential>
   void pair_pass(double& worst);  // per-pair forces into the pair arrays; worst overlap ratio into `worst`
-  void wall_contact(std::size_t i, int axis, double sign, double gap, PairShear& shear, std::size_t slot,
-                    double& fx, double& fy, double& fz, double& tx, double& ty, double& tz,
+  void wall_contact(const PairLaw& law, std::size_t i, int axis, double sign, double gap, PairShear& shear,
+                    std::size_t slot, double& fx, double& fy, double& fz, double& tx, double& ty, double& tz,
                     double& worst) const;
   void check_overlap(double worst) const;
   void check_state();
@@ -111,6 +111,9 @@ class Engine {
   io::Box box_;
   Particles p_;
   std::array<std::array<PairLaw, io::kNumSpecies>, io::kNumSpecies> laws_{};
+  // The temporary side walls confine the fill; they are not cohesive (else
+  // lubricant stays glued where the walls stood): the bed law without cohesion.
+  std::array<PairLaw, io::kNumSpecies> side_wall_laws_{};
   TimestepReport report_;
   double dt_ = 0.0;
   Vec3 gravity_ = Vec3::Zero();

@@ -320,6 +320,7 @@ viz::Series series(const std::string& label, const std::vector<Point>& pts, Esti
   viz::Series s;
   s.label = label;
   s.axis = axis;
+  if (pts.size() < 2) s.style = viz::SeriesStyle::kPoints;  // a line needs two points
   for (const auto& p : pts) {
     s.x.push_back(p.x);
     s.y.push_back((p.*field).mean);
@@ -583,9 +584,9 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     ch.x_label = x_name;
     ch.y_label = "<n_pp>";
     ch.y2_label = "<n_pl>, <n_ll>";
-    ch.series.push_back(series("n_pp (left)", pts, &Point::n_pp));
-    ch.series.push_back(series("n_pl (right)", pts, &Point::n_pl, viz::Axis::kRight));
-    ch.series.push_back(series("n_ll (right)", pts, &Point::n_ll, viz::Axis::kRight));
+    ch.series.push_back(series("n_pp", pts, &Point::n_pp));
+    ch.series.push_back(series("n_pl", pts, &Point::n_pl, viz::Axis::kRight));
+    ch.series.push_back(series("n_ll", pts, &Point::n_ll, viz::Axis::kRight));
     chart(ch, "fig4_contacts.png",
           "Fig. 4: mean contacts per instant, bulk–bulk on the left axis, bulk–lubricant and "
           "lubricant–lubricant "
@@ -649,7 +650,8 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
       ch.y_label = "z (d_p)";
       for (const auto& r : results) {
         const Csv csv = read_csv(r.c->dir / "analysis" / "profiles.csv");
-        const auto z = csv.column("z"), v = csv.column(column), e = csv.column(column + "_err");
+        // Without per-bin error bars: overlaid, they hide the curves.
+        const auto z = csv.column("z"), v = csv.column(column);
         viz::Series sr;
         sr.label = x_name + " = " + r.c->value_text;
         sr.style = viz::SeriesStyle::kLine;
@@ -657,7 +659,6 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
           if (!std::isfinite(v[k])) continue;
           sr.x.push_back(v[k]);
           sr.y.push_back(z[k]);
-          sr.xerr.push_back(or_zero(e[k]));
         }
         if (!sr.x.empty()) ch.series.push_back(std::move(sr));
       }
@@ -703,12 +704,15 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
         const bool interior = &*peak != &pts.back();
         const bool position = interior && peak->x >= 200 && peak->x <= 400;
         const bool height = peak->ratio.mean >= 3.5 && peak->ratio.mean <= 14;
+        const double above = peak->ratio.err > 0 ? (peak->ratio.mean - 1) / peak->ratio.err : NAN;
         v = verdict(position && height   ? "agree"
                     : position || height ? "partly"
                                          : "disagree",
                     std::string("peak position ") + (position ? "within" : "outside") +
                         " N_r = 200–400 (interior maximum), height " + (height ? "within" : "outside") +
-                        " a factor 2 of 7");
+                        " a factor 2 of 7; the maximum is " +
+                        (std::isfinite(above) ? fmt(above, 2) + " σ" : std::string("(no error estimate)")) +
+                        " above the base case");
       }
       t.rows.push_back({"Fig. 2", "non-monotonic, peak near N_r ≈ 300 at ≈ 7× the base flow rate", ours, v});
       if (const Point* p300 = point_at(pts, 300), *p600 = point_at(pts, 600); p300 && p600) {
