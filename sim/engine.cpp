@@ -583,10 +583,23 @@ void Engine::fail(const std::string &what, std::size_t i, int partner_species) c
   std::ostringstream msg;
   msg << "numerical instability at step " << step_ << " (t = " << time() << " tau"
       << (flowing_ ? "" : " of filling") << "): " << what << " (particle id " << p_.id[i] << ", "
-      << io::kSpeciesNames[s] << "; pair type " << pair << "). The time step " << format_number(dt_)
-      << " tau is too large for " << pair << " contacts: suggested stable time step "
-      << format_number(suggested) << " tau (Hertz contact time / " << kStepsPerContact << ").";
-  throw StabilityError(msg.str(), p_.id[i], pair, suggested);
+      << io::kSpeciesNames[s] << "; pair type " << pair << "). ";
+  if (dt_ > suggested) {
+    msg << "The time step " << format_number(dt_) << " tau is too large for " << pair
+        << " contacts: suggested stable time step " << format_number(suggested) << " tau (Hertz contact time / "
+        << kStepsPerContact << ").";
+    throw StabilityError(msg.str(), p_.id[i], pair, suggested);
+  }
+  // The step already resolves the contact: the forces themselves are out of
+  // balance (e.g. cohesion far above what the Hertz stiffness can hold).
+  const double smaller = dt_ / 10;
+  msg << "The time step " << format_number(dt_) << " tau is already below the stable estimate "
+      << format_number(suggested) << " tau for " << pair
+      << " contacts, so the overlap is driven by the forces, not the step: check the cohesion against the "
+         "stiffness (docs/physics.md, SJKR equilibrium overlap). If the contacts are faster than the estimate, "
+         "try a suggested stable time step "
+      << format_number(smaller) << " tau.";
+  throw StabilityError(msg.str(), p_.id[i], pair, smaller);
 }
 
 std::size_t Engine::num_contacts() const {
