@@ -147,6 +147,47 @@ void push(io::ParticleArrays& a, std::int32_t species, double radius, double mas
   for (auto* v : {&a.vx, &a.vy, &a.vz, &a.wx, &a.wy, &a.wz}) v->push_back(0.0);
 }
 
+// Morton (Z-order) key of a position quantised on cells of size `cell`: 21
+// bits per axis interleaved, so nearby particles get nearby keys.
+std::uint64_t morton_key(double x, double y, double z, double cell) {
+  auto spread = [](std::uint64_t v) {
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  auto q = [cell](double c) { return static_cast<std::uint64_t>(std::max(0.0, std::floor(c / cell))); };
+  return spread(q(x)) | spread(q(y)) << 1 | spread(q(z)) << 2;
+}
+
+// Lubricant is created host by host and then in free space; the engine's
+// neighbour loops read partners by storage index, so lubricant stored along a
+// space-filling curve shares cache lines with its neighbours (and its host's
+// other guests). Ids follow the new order, so storage order stays id order.
+void order_lubricant_along_curve(io::ParticleArrays& a, double cell) {
+  std::size_t first = 0;
+  while (first < a.size() && a.species[first] != io::kLubricant) ++first;
+  const std::size_t n = a.size() - first;
+  if (n < 2) return;
+  std::vector<std::pair<std::uint64_t, std::size_t>> keys(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = first + k;
+    keys[k] = {morton_key(a.x[i], a.y[i], a.z[i], cell), i};
+  }
+  std::sort(keys.begin(), keys.end());  // (key, index): a total order, deterministic
+  auto permute = [&](auto& v) {
+    auto old = v;
+    for (std::size_t k = 0; k < n; ++k) v[first + k] = old[keys[k].second];
+  };
+  permute(a.species);
+  permute(a.radius);
+  permute(a.mass);
+  for (auto* v : {&a.x, &a.y, &a.z, &a.vx, &a.vy, &a.vz, &a.wx, &a.wy, &a.wz}) permute(*v);
+}
+
 int whole_multiple(double length, double pitch, const char* key) {
   const double ratio = length / pitch;
   const long n = std::lround(ratio);
@@ -313,6 +354,7 @@ io::Frame build_chute(const io::Scene& scene, FillReport* report) {
       }
     }
   }
+  order_lubricant_along_curve(a, 2.0 * scene.lubricant.diameter);
   for (std::size_t i = 0; i < a.size(); ++i) top = std::max(top, a.z[i] + a.radius[i]);
 
   frame.box.lo = {0.0, 0.0, 0.0};
