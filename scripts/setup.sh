@@ -10,8 +10,9 @@ packages=(
   libvtk9-dev xvfb xauth
   libgtest-dev
 )
-# The peer engine, without its recommended paraview (which conflicts with libvtk9-dev).
-peer_packages=(liggghts openmpi-bin)
+# The peer engine (without its recommended paraview, which conflicts with libvtk9-dev)
+# and the browser the report test opens the sweep report in.
+peer_packages=(liggghts openmpi-bin chromium)
 
 missing() {
   local p
