@@ -28,6 +28,7 @@
 #include "analysis/packing/packing.h"
 #include "analysis/profiles/profiles.h"
 #include "apps/analysis_plots.h"
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "apps/output_guard.h"
 #include "io/h5md_reader.h"
@@ -656,15 +657,9 @@ int cmd_analyze(const Args& args) {
       "LIGGGHTS time step, tau (frame time = step * dt)")(
       "heaviness", po::value(&heaviness)->default_value(2.4, "2.4"),
       "LIGGGHTS dumps without mass column: bulk/lubricant density ratio");
-  po::positional_options_description pos;
-  pos.add("trajectory", -1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
-  if (vm.count("help")) {
-    std::cout << opts << "\nDefinitions of every quantity: docs/analysis.md\n";
-    return 0;
-  }
-  po::notify(vm);
+  const auto parsed = parse_options(args, opts, "trajectory", -1, "Definitions of every quantity: docs/analysis.md\n");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (s.inputs.empty()) throw std::runtime_error("no trajectory given (see --help)");
   if (vm.count("from")) s.from = from;
   if (s.all && s.from) throw std::runtime_error("--all and --from exclude each other");

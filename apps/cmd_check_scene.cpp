@@ -1,6 +1,7 @@
 #include <boost/program_options.hpp>
 #include <iostream>
 
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "io/scene.h"
 
@@ -14,14 +15,9 @@ int cmd_check_scene(const Args& args) {
   std::vector<std::string> overrides;
   opts.add_options()("help,h", "this help")("keys", "print every scene key as a Markdown table and exit")("scene", po::value(&path), "scene file")(
       "set", po::value(&overrides)->composing(), "override a key, e.g. --set run.time_step=1e-4");
-  po::positional_options_description pos;
-  pos.add("scene", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
+  const auto parsed = parse_options(args, opts, "scene", 1);
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (vm.count("keys")) {
     std::cout << "| key | unit | default | allowed | meaning |\n| --- | --- | --- | --- | --- |\n";
     for (const auto& k : io::scene_keys()) {
@@ -30,7 +26,6 @@ int cmd_check_scene(const Args& args) {
     }
     return 0;
   }
-  po::notify(vm);
   if (path.empty()) throw std::runtime_error("expected a scene file: powderflow check-scene SCENE.ini");
   const io::Scene scene = io::read_scene(path, overrides);
   std::cout << "# " << path << ": valid; " << scene.bulk.count << " bulk, " << scene.lubricant.count

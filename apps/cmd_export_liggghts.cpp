@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "apps/initial_state.h"
 #include "io/liggghts_deck.h"
@@ -28,15 +29,9 @@ int cmd_export_liggghts(const Args& args) {
       "steps", po::value(&steps), "steps to run (default: run.duration / run.time_step)")(
       "dump-every", po::value(&dump_every), "steps between dumps (default: run.output_interval / run.time_step)")(
       "force", "overwrite existing files");
-  po::positional_options_description pos;
-  pos.add("scene", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
-  po::notify(vm);
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
+  const auto parsed = parse_options(args, opts, "scene", 1);
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (scene_path.empty() || output.empty()) {
     throw std::runtime_error("expected a scene and -o DIR/in.scene (see --help)");
   }

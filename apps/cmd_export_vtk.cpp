@@ -5,6 +5,7 @@
 #include <iostream>
 #include <optional>
 
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "apps/frame_selection.h"
 #include "apps/output_guard.h"
@@ -50,15 +51,9 @@ int cmd_export_vtk(const Args& args) {
       "contacts", po::value(&contacts),
       "contact pairs (particle ids id_i,id_j or i,j): one CSV [frame|step|time], or the directory of "
       "contacts_STEP.csv from analyze --contacts");
-  po::positional_options_description pos;
-  pos.add("trajectory", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
-  po::notify(vm);
+  const auto parsed = parse_options(args, opts, "trajectory", 1);
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (vm.count("frames")) frames = vm["frames"].as<std::string>();
   if (trajectory.empty())
     throw std::runtime_error("expected a trajectory: powderflow export-vtk TRAJ.h5 --out DIR");

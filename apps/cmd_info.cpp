@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "io/h5md_reader.h"
 
@@ -74,17 +75,9 @@ int cmd_info(const Args& args) {
   po::options_description opts("powderflow info TRAJECTORY.h5");
   std::string path;
   opts.add_options()("help,h", "this help")("trajectory", po::value(&path), "H5MD trajectory");
-  po::positional_options_description pos;
-  pos.add("trajectory", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
-  if (vm.count("help")) {
-    std::cout << opts << "\n"
-              << "Prints species, particle counts, frames, time span, output interval,\n"
-              << "steady state, checkpoint and the resolved scene of a trajectory.\n";
-    return 0;
-  }
-  po::notify(vm);
+  const auto parsed = parse_options(args, opts, "trajectory", 1, "Prints species, particle counts, frames, time span, output interval,\nsteady state, checkpoint and the resolved scene of a trajectory.\n");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (path.empty()) throw std::runtime_error("expected a trajectory: powderflow info RUN.h5");
 
   const io::H5mdReader r(path);

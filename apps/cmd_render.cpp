@@ -6,6 +6,7 @@
 #include <iostream>
 #include <optional>
 
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "apps/frame_selection.h"
 #include "apps/output_guard.h"
@@ -57,15 +58,9 @@ int cmd_render(const Args& args) {
       "coverage", po::value(&coverage),
       "per-particle CSV with columns id,coverage and frame, step or time (analyze: coverage_particles.csv)")(
       "no-scale-bar", "omit the 1 d_p scale bar")("no-time", "omit the time label");
-  po::positional_options_description pos;
-  pos.add("trajectory", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
-  po::notify(vm);
+  const auto parsed = parse_options(args, opts, "trajectory", 1);
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (trajectory.empty())
     throw std::runtime_error("expected a trajectory: powderflow render TRAJ.h5 --frame k -o snap.png");
   if (vm.count("frame") && vm.count("frames")) throw std::runtime_error("give --frame or --frames, not both");

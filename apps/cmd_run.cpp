@@ -10,6 +10,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "io/scene.h"
 #include "sim/chute_run.h"
@@ -135,15 +136,9 @@ int cmd_run(const Args& args) {
       "threads", po::value(&threads)->default_value(1), "OpenMP threads (results do not depend on it)")(
       "force", "overwrite an existing output file")("quiet", "no progress bar or start-up report")(
       "restart", po::value(&restart), "continue FILE from its last checkpoint, in place");
-  po::positional_options_description pos;
-  pos.add("scene", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
-  po::notify(vm);
+  const auto parsed = parse_options(args, opts, "scene", 1);
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (threads < 1) throw std::runtime_error("--threads must be >= 1, got " + std::to_string(threads));
   omp_set_num_threads(threads);
   const bool quiet = vm.count("quiet") > 0;

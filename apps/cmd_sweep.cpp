@@ -3,6 +3,7 @@
 #include <boost/program_options.hpp>
 #include <iostream>
 
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "apps/sweep/report.h"
 #include "apps/sweep/sweep.h"
@@ -28,15 +29,9 @@ int cmd_sweep(const Args& args) {
       "threads", po::value(&threads)->default_value(1), "OpenMP threads per case")(
       "liggghts", "export every case as a LIGGGHTS deck (settled in our engine) instead of running it")(
       "ingest", po::value(&ingest), "sweep folder made with --liggghts whose dumps to analyse");
-  po::positional_options_description pos;
-  pos.add("scene", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
-  po::notify(vm);
+  const auto parsed = parse_options(args, opts, "scene", 1);
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (threads < 1) throw std::runtime_error("--threads must be >= 1, got " + std::to_string(threads));
 
   sweep::Plan plan;

@@ -210,21 +210,6 @@ void H5mdReader::Impl::read_species(hid_t particles) {
     }
   }
 }
-namespace {
-
-template <typename F>
-auto guarded(const std::string& path, F&& body) {
-  try {
-    return body();
-  } catch (const H5mdError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw H5mdError(path, e.what());
-  }
-}
-
-}  // namespace
-
 H5mdReader::H5mdReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
   h5::silence_errors();
   impl_->path = path;

@@ -417,22 +417,6 @@ void H5mdWriter::Impl::close() {
   trim_reserved_tail(path);
 }
 
-namespace {
-
-// Runs `body`, turning any failure into an H5mdError naming the file.
-template <typename F>
-auto guarded(const std::string& path, F&& body) {
-  try {
-    return body();
-  } catch (const H5mdError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw H5mdError(path, e.what());
-  }
-}
-
-}  // namespace
-
 H5mdWriter::H5mdWriter(const std::string& path, const SceneRecord& scene, const Frame& static_data,
                        const H5mdWriterOptions& options)
     : impl_(std::make_unique<Impl>()) {

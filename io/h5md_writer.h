@@ -27,6 +27,19 @@ class H5mdError : public std::runtime_error {
   std::string path_;
 };
 
+// Runs `body`, turning any other failure into an H5mdError naming the file
+// (used by the writer and the reader around every HDF5 call sequence).
+template <typename F>
+auto guarded(const std::string& path, F&& body) {
+  try {
+    return body();
+  } catch (const H5mdError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw H5mdError(path, e.what());
+  }
+}
+
 // Version of powderflow's use of H5MD (groups and attributes beyond the
 // standard). Readers reject a newer major version.
 inline constexpr int kTrajectoryFormatMajor = 1;
