@@ -51,7 +51,12 @@ add_subdirectory(sim)
 add_subdirectory(analysis)
 add_subdirectory(viz)
 add_subdirectory(apps)
-add_subdirectory(bench)
+# Benchmarks print figures and are not tests; the sanitizer stage of
+# scripts/test.sh skips them to save build time.
+option(POWDERFLOW_BUILD_BENCH "Build the benchmark programs in bench/" ON)
+if(POWDERFLOW_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 if(POWDERFLOW_FUZZ)
   add_subdirectory(bench/fuzz)
 endif()

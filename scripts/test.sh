@@ -9,7 +9,7 @@ bash scripts/build.sh
 # Stage 2: unit and verification tests under AddressSanitizer + UBSan
 # (docs/reliability.md). Leaks are errors; tests/lsan.supp lists the
 # third-party libraries whose leaks are suppressed, never our code.
-cmake -S . -B build-asan -DPOWDERFLOW_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake -S . -B build-asan -DPOWDERFLOW_SANITIZE=ON -DPOWDERFLOW_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build-asan -j"$(nproc)"
 (cd build-asan &&
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
