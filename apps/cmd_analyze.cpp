@@ -303,10 +303,11 @@ int run(const Settings& s) {
     const auto steady = analysis::detect_steady_state(times, translational, s.steady);
     if (!steady.found) {
       std::ostringstream msg;
-      msg << "no steady state: the translational kinetic energy never stays within "
-          << 100 * s.steady.tolerance << " % of its mean over " << s.steady.window
+      msg << "no steady state: the translational kinetic energy "
+          << (s.steady.blocks == 1 ? "never stays" : "never has " + std::to_string(s.steady.blocks) + " span means")
+          << " within " << 100 * s.steady.tolerance << " % of its mean over " << s.steady.window
           << " tau (frames at t = " << times.front() << " .. " << times.back()
-          << " tau). Pass --from T or --all, or change --steady-window/--steady-tolerance";
+          << " tau). Pass --from T or --all, or change --steady-window/--steady-tolerance/--steady-blocks";
       throw std::runtime_error(msg.str());
     }
     window["source"] = "detected (kinetic energy)";
@@ -325,6 +326,7 @@ int run(const Settings& s) {
   window["frames_in_window"] = times.size() - first;
   window["steady_window_tau"] = s.steady.window;
   window["steady_tolerance"] = s.steady.tolerance;
+  window["steady_blocks"] = s.steady.blocks;
 
   {
     auto csv = open_csv(out / "kinetic_energy.csv");
@@ -631,7 +633,9 @@ int cmd_analyze(const Args& args) {
       "N instants spread uniformly over the window (0: every frame)")(
       "steady-window", po::value(&s.steady.window)->default_value(5.0), "steady-state window, tau")(
       "steady-tolerance", po::value(&s.steady.tolerance)->default_value(0.01, "0.01"),
-      "relative kinetic-energy band")("bin-width", po::value(&s.bin_width)->default_value(0.1, "0.1"),
+      "relative kinetic-energy band")(
+      "steady-blocks", po::value(&s.steady.blocks)->default_value(5),
+      "spans of the window whose means must lie in the band (1: every frame)")("bin-width", po::value(&s.bin_width)->default_value(0.1, "0.1"),
                                       "profile bin width, d_p")(
       "zmin", po::value(&z_min), "lower edge of the profile bins, d_p (default: lowest particle bottom)")(
       "zmax", po::value(&z_max), "upper edge of the profile bins, d_p (default: highest particle top)")(

@@ -44,7 +44,7 @@ void usage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  powderflow::sim::prefer_passive_openmp_wait(argv);
+  powderflow::sim::choose_openmp_wait_policy(argv);
   if (argc < 2) {
     usage(std::cerr);
     return 2;

@@ -1,12 +1,14 @@
 // Speed against accuracy, chute part: from one settled state, the flow is run
 // with increasing time steps (and, separately, softer particles: Young's
-// modulus and cohesion scaled together) and each run's wall time per simulated
-// tau, mean bulk flow rate <Q_p> and mean bulk-lubricant contact count <n_pl>
+// modulus and cohesion scaled together) and each run's CPU time per simulated
+// tau (one thread: CPU time is what a shared machine cannot inflate), mean bulk flow rate <Q_p> and mean bulk-lubricant contact count <n_pl>
 // are compared with the smallest step's. Runs that blow up stop with the
 // engine's stability error and are marked unstable.
 //   bench_dt_study_chute SCENE.ini OUT_DIR FLOW_TAU [key=value ...]
-#include <chrono>
+#include <omp.h>
+
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -36,9 +38,15 @@ struct Sample {
 struct Outcome {
   bool unstable = false;
   std::string error;
-  double wall_per_tau = NAN;
+  double cpu_per_tau = NAN;
   double q = NAN, q_err = NAN, n_pl = NAN, n_pl_err = NAN;
 };
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 Sample measure(const pf::io::Frame& frame) {
   const double base = pf::analysis::bed_top(frame);
@@ -62,20 +70,19 @@ Outcome run_flow(const pf::io::Scene& scene, const pf::io::Frame& start, double 
     const long steps = std::lround(flow_tau / scene.time_step);
     const long sample_every = std::max(1L, std::lround(0.02 / scene.time_step));
     pf::analysis::BlockAverager q, n;
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpu_seconds();
     double analysis_seconds = 0;
     for (long s = 1; s <= steps; ++s) {
       engine.step();
       if (s % sample_every == 0 && s > steps / 2) {  // second half: past the restart transient
-        const auto a0 = std::chrono::steady_clock::now();
+        const double a0 = cpu_seconds();
         const Sample smp = measure(engine.frame());
-        analysis_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - a0).count();
+        analysis_seconds += cpu_seconds() - a0;
         q.add(smp.flow_rate);
         n.add(smp.n_pl);
       }
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.wall_per_tau = (wall - analysis_seconds) / flow_tau;
+    out.cpu_per_tau = (cpu_seconds() - t0 - analysis_seconds) / flow_tau;
     const auto bq = q.estimate();
     const auto bn = n.estimate();
     out.q = bq.mean;
@@ -96,13 +103,14 @@ int main(int argc, char** argv) {
     std::cerr << "usage: bench_dt_study_chute SCENE.ini OUT_DIR FLOW_TAU [key=value ...]\n";
     return 2;
   }
+  omp_set_num_threads(1);  // CPU time per tau = wall time on an idle core
   const std::filesystem::path out_dir = argv[2];
   const double flow_tau = std::stod(argv[3]);
   std::filesystem::create_directories(out_dir);
   const std::vector<std::string> base_overrides(argv + 4, argv + argc);
   const pf::io::Scene base = pf::io::read_scene(argv[1], base_overrides);
   std::ofstream csv(out_dir / "dt_chute.csv");
-  csv << "stiffness_scale,youngs_modulus,dt,wall_s_per_tau,flow_rate,flow_rate_err,n_pl,n_pl_err,status\n";
+  csv << "stiffness_scale,youngs_modulus,dt,cpu_s_per_tau,flow_rate,flow_rate_err,n_pl,n_pl_err,status\n";
   std::map<double, std::vector<std::pair<double, Outcome>>> results;
 
   for (double scale : {1.0, 0.1, 0.01}) {
@@ -139,16 +147,16 @@ int main(int argc, char** argv) {
       results[scale].push_back({dt, r});
       char row[320];
       std::snprintf(row, sizeof row, "%g,%g,%g,%.4g,%.5g,%.3g,%.5g,%.3g,%s\n", scale, scene.youngs_modulus, dt,
-                    r.wall_per_tau, r.q, r.q_err, r.n_pl, r.n_pl_err, r.unstable ? "unstable" : "ok");
+                    r.cpu_per_tau, r.q, r.q_err, r.n_pl, r.n_pl_err, r.unstable ? "unstable" : "ok");
       csv << row << std::flush;
       std::cout << row << std::flush;
       if (r.unstable) break;
     }
   }
 
-  // (a) wall time per tau and (c) deviations from the smallest step, per stiffness.
-  pf::viz::Chart cost{.title = "Wall time per simulated tau", .x_label = "log10 time step (tau)",
-                      .y_label = "log10 wall seconds per tau"};
+  // (a) CPU time per tau and (c) deviations from the smallest step, per stiffness.
+  pf::viz::Chart cost{.title = "CPU time per simulated tau (one thread)", .x_label = "log10 time step (tau)",
+                      .y_label = "log10 CPU seconds per tau"};
   pf::viz::Chart dev{.title = "Deviation from the smallest step (error bars: block standard error)",
                      .x_label = "log10 time step (tau)", .y_label = "relative deviation"};
   for (const auto& [scale, runs] : results) {
@@ -160,7 +168,7 @@ int main(int argc, char** argv) {
     for (const auto& [dt, r] : runs) {
       if (r.unstable) continue;
       c.x.push_back(std::log10(dt));
-      c.y.push_back(std::log10(r.wall_per_tau));
+      c.y.push_back(std::log10(r.cpu_per_tau));
       dq.x.push_back(std::log10(dt));
       dq.y.push_back(r.q / ref.q - 1);
       dq.yerr.push_back(std::hypot(r.q_err / ref.q, ref.q_err / ref.q));

@@ -45,7 +45,7 @@ std::size_t mobile_count(const pf::io::Frame& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  pf::sim::prefer_passive_openmp_wait(argv);
+  pf::sim::choose_openmp_wait_policy(argv);
   if (argc < 4) return usage();
   const std::string mode = argv[1], scene_path = argv[2], state_path = argv[3];
   const int fixed_args = mode == "settle" ? 4 : (mode == "deck" ? 7 : (mode == "run" ? 6 : -1));

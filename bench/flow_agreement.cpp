@@ -69,7 +69,7 @@ void report(const char* what, const pf::analysis::BlockEstimate& ours,
 }  // namespace
 
 int main(int argc, char** argv) {
-  pf::sim::prefer_passive_openmp_wait(argv);
+  pf::sim::choose_openmp_wait_policy(argv);
   if (argc < 6) {
     std::cerr << "usage: bench_flow_agreement SCENE STATE DUMP STEPS EVERY [key=value ...]\n";
     return 2;

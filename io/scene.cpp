@@ -311,6 +311,10 @@ std::vector<KeyDef> make_keys() {
                &Scene::steady_window));
   add(real_key("run.steady_tolerance", "-", 0.01, Range{0, 1, true, true},
                "relative band for steady state (paper: 1 %)", &Scene::steady_tolerance));
+  add(int_key<int>("run.steady_blocks", "-", 5, 1, 1000,
+                   "steady state tests the means of this many equal spans of the window against the band "
+                   "(1 = every kinetic-energy sample, the paper's literal rule)",
+                   &Scene::steady_blocks));
   add(int_key<std::int64_t>("run.check_every", "steps", 100, 1, 1'000'000'000,
                             "steps between stability checks (NaN, overlap, energy growth)",
                             [](Scene& s) -> std::int64_t& { return s.check_every; }));

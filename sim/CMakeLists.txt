@@ -4,6 +4,7 @@ add_library(powderflow_sim STATIC
   contact_history.cpp
   engine.cpp
   neighbor_list.cpp
+  space_filling_curve.cpp
   openmp_policy.cpp
   scene_builder.cpp
   steady_state.cpp

@@ -1,5 +1,7 @@
 #include "sim/contact_history.h"
 
+#include <algorithm>
+#include <numeric>
 #include <unordered_map>
 
 namespace powderflow::sim {
@@ -87,6 +89,24 @@ PairShear distribute_wall_history(std::int64_t wall_id, const io::ContactHistory
     shear.sz[it->second] = history.sz[k];
   }
   return shear;
+}
+
+void sort_by_ids(io::ContactHistory& history) {
+  std::vector<std::size_t> order(history.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&history](std::size_t a, std::size_t b) {
+    return std::pair(history.id_i[a], history.id_j[a]) < std::pair(history.id_i[b], history.id_j[b]);
+  });
+  auto permute = [&order](auto& v) {
+    auto sorted = v;
+    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = v[order[k]];
+    v.swap(sorted);
+  };
+  permute(history.id_i);
+  permute(history.id_j);
+  permute(history.sx);
+  permute(history.sy);
+  permute(history.sz);
 }
 
 }  // namespace powderflow::sim

@@ -42,4 +42,8 @@ void collect_wall_history(std::int64_t wall_id, const std::vector<std::int64_t>&
 PairShear distribute_wall_history(std::int64_t wall_id, const io::ContactHistory& history,
                                   const std::vector<std::int64_t>& ids);
 
+// Entries sorted by (id_i, id_j): the same content gives the same arrays
+// whatever the storage order it was collected in (checkpoints).
+void sort_by_ids(io::ContactHistory& history);
+
 }  // namespace powderflow::sim

@@ -6,8 +6,10 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <type_traits>
 
 #include "sim/collision.h"
+#include "sim/space_filling_curve.h"
 #include "sim/state_text.h"
 
 namespace powderflow::sim {
@@ -63,7 +65,7 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
     : scene_(scene),
       box_(initial.box),
       dt_(scene.time_step),
-      steady_(scene.steady_window, scene.steady_tolerance) {
+      steady_(scene.steady_window, scene.steady_tolerance, scene.steady_blocks) {
   if (!(dt_ > 0.0)) throw std::invalid_argument("run.time_step must be > 0");
   if (scene.check_every < 1) throw std::invalid_argument("run.check_every must be >= 1");
   if (!(scene.max_overlap > 0.0)) throw std::invalid_argument("run.max_overlap must be > 0");
@@ -114,6 +116,8 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
     }
   }
   skin_ = kSkinFraction * (std::isfinite(d_min) ? d_min : 2.0 * p_.radius.front());
+  storage_of_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) storage_of_[i] = static_cast<std::uint32_t>(i);
 
   // One law per species pair, its normal damping calibrated to this dt on the
   // species' mean particles (sim/collision.h). Pairs absent from the run keep
@@ -182,21 +186,55 @@ void Engine::start_flow() {
   gravity_work_ = 0.0;
   last_power_ = 0.0;
   last_check_step_ = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+  for (const std::size_t i : storage_of_) {
     last_power_ +=
         p_.mass[i] *
         (p_.fixed(i) ? 0.0 : gravity_.x() * p_.vx[i] + gravity_.y() * p_.vy[i] + gravity_.z() * p_.vz[i]);
   }
-  steady_ = SteadyStateDetector(scene_.steady_window, scene_.steady_tolerance);
+  steady_ = SteadyStateDetector(scene_.steady_window, scene_.steady_tolerance, scene_.steady_blocks);
   steady_just_detected_ = steady_.add(0.0, ke_start_);
 }
 
 void Engine::rebuild() {
   const io::ContactHistory history = collect_history(list_, p_.id, shear_);
+  if (reorder_) {
+    // Along a Morton curve of the current positions, on cells of the smallest
+    // mobile diameter: a lubricant particle's partners lie a few cells away.
+    permute_storage(morton_order(p_.x, p_.y, p_.z, skin_ / kSkinFraction));
+  } else if (!std::is_sorted(p_.rank.begin(), p_.rank.end())) {
+    permute_storage(std::vector<std::uint32_t>(storage_of_));
+  }
   list_ = build_neighbor_list(p_, box_, skin_);
   shear_ = distribute_history(history, list_, p_.id);
   trigger_.reset(p_);
   ++rebuilds_;
+}
+
+void Engine::set_storage_reordering(bool on) {
+  reorder_ = on;
+  if (!on) rebuild_pending_ = true;
+}
+
+void Engine::permute_storage(const std::vector<std::uint32_t> &order) {
+  auto permute = [&order](auto &v) {
+    auto sorted = v;
+    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = v[order[k]];
+    v.swap(sorted);
+  };
+  permute(p_.id);
+  permute(p_.species);
+  permute(p_.rank);
+  for (auto *v : {&p_.radius, &p_.inv_radius, &p_.mass, &p_.inv_mass, &p_.inv_inertia, &p_.x, &p_.y, &p_.z,
+                  &p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty,
+                  &p_.tz}) {
+    permute(*v);
+  }
+  for (PairShear *s : {&wall_shear_, &side_shear_lo_, &side_shear_hi_}) {
+    permute(s->sx);
+    permute(s->sy);
+    permute(s->sz);
+  }
+  for (std::size_t i = 0; i < p_.size(); ++i) storage_of_[p_.rank[i]] = static_cast<std::uint32_t>(i);
 }
 
 void Engine::step() {
@@ -512,7 +550,7 @@ void Engine::check_state() {
   const std::size_t n = p_.size();
   double ke = 0.0, power = 0.0, fastest = -1.0;
   std::size_t fastest_i = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (const std::size_t i : storage_of_) {  // rank order: sums independent of storage
     if (p_.fixed(i)) continue;
     const double vals[] = {p_.x[i],  p_.y[i],  p_.z[i],  p_.vx[i], p_.vy[i], p_.vz[i],
                            p_.wx[i], p_.wy[i], p_.wz[i], p_.fx[i], p_.fy[i], p_.fz[i]};
@@ -610,7 +648,7 @@ std::size_t Engine::num_contacts() const {
 
 double Engine::kinetic_energy() const {
   double ke = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+  for (const std::size_t i : storage_of_) {
     if (p_.fixed(i)) continue;
     const double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
     const double w2 = p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i];
@@ -626,19 +664,24 @@ io::Frame Engine::frame() const {
   f.box = box_;
   f.has_angular_velocity = true;
   io::ParticleArrays &a = f.particles;
-  a.id = p_.id;
-  a.species = p_.species;
-  a.radius = p_.radius;
-  a.mass = p_.mass;
-  a.x = p_.x;
-  a.y = p_.y;
-  a.z = p_.z;
-  a.vx = p_.vx;
-  a.vy = p_.vy;
-  a.vz = p_.vz;
-  a.wx = p_.wx;
-  a.wy = p_.wy;
-  a.wz = p_.wz;
+  auto in_rank_order = [this](const auto &v) {
+    std::remove_cvref_t<decltype(v)> out(v.size());
+    for (std::size_t k = 0; k < v.size(); ++k) out[k] = v[storage_of_[k]];
+    return out;
+  };
+  a.id = in_rank_order(p_.id);
+  a.species = in_rank_order(p_.species);
+  a.radius = in_rank_order(p_.radius);
+  a.mass = in_rank_order(p_.mass);
+  a.x = in_rank_order(p_.x);
+  a.y = in_rank_order(p_.y);
+  a.z = in_rank_order(p_.z);
+  a.vx = in_rank_order(p_.vx);
+  a.vy = in_rank_order(p_.vy);
+  a.vz = in_rank_order(p_.vz);
+  a.wx = in_rank_order(p_.wx);
+  a.wy = in_rank_order(p_.wy);
+  a.wz = in_rank_order(p_.wz);
   return f;
 }
 
@@ -648,6 +691,7 @@ io::Checkpoint Engine::checkpoint() const {
   cp.frame = frame();
   cp.history = collect_history(list_, p_.id, shear_);
   collect_wall_history(kBackingWallId, p_.id, wall_shear_, cp.history);
+  sort_by_ids(cp.history);
   cp.engine_state = state_text();
   return cp;
 }
@@ -664,7 +708,7 @@ std::string Engine::state_text() const {
   // Forces of the last evaluation used the half-step velocity and advanced
   // the shear history: they cannot be recomputed from the frame.
   out << "forces " << p_.size() << "\n";
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+  for (const std::size_t i : storage_of_) {  // the frame's order
     out << hex_double(p_.fx[i]) << " " << hex_double(p_.fy[i]) << " " << hex_double(p_.fz[i]) << " "
         << hex_double(p_.tx[i]) << " " << hex_double(p_.ty[i]) << " " << hex_double(p_.tz[i]) << "\n";
   }

@@ -73,11 +73,17 @@ class Engine {
   // not depend on when the list is rebuilt: each particle sums its touching
   // pairs in ascending partner index, whatever the list holds besides.
   void request_rebuild() { rebuild_pending_ = true; }
+  // Storage re-sorting at rebuilds (on by default). Off puts storage back in
+  // the initial frame's order at the next step and keeps it there. Off or on,
+  // the trajectory is the same bit for bit; off exists to measure what it buys.
+  void set_storage_reordering(bool on);
 
   std::int64_t step_count() const { return step_; }
   double time() const { return static_cast<double>(step_) * dt_; }
   double time_step() const { return dt_; }
   double kinetic_energy() const;  // translational + rotational, mobile particles
+  // Storage order (re-sorted at neighbour rebuilds); frame() is in the
+  // initial frame's order.
   const Particles& particles() const { return p_; }
   const io::Box& box() const { return box_; }
   const NeighborList& neighbors() const { return list_; }
@@ -94,6 +100,9 @@ class Engine {
  private:
   Engine(const io::Scene& scene, const io::Frame& initial, bool compute_initial_forces);
   void rebuild();
+  // storage[k] = storage[order[k]] for every per-particle array; ranks keep
+  // the results independent of the storage order.
+  void permute_storage(const std::vector<std::uint32_t>& order);
   // Forces and torques; with second_half_kick also v += dt/2 F/m, w += dt/2 T/I.
   void compute_forces(bool second_half_kick);
   template <io::NormalModel kNormal, io::TangentialModel kTangential>
@@ -110,6 +119,7 @@ class Engine {
   io::Scene scene_;
   io::Box box_;
   Particles p_;
+  std::vector<std::uint32_t> storage_of_;  // storage index of the particle of rank k
   std::array<std::array<PairLaw, io::kNumSpecies>, io::kNumSpecies> laws_{};
   // The temporary side walls confine the fill; they are not cohesive (else
   // lubricant stays glued where the walls stood): the bed law without cohesion.
@@ -125,6 +135,7 @@ class Engine {
   NeighborList list_;
   RebuildTrigger trigger_;
   bool rebuild_pending_ = true;
+  bool reorder_ = true;
   std::size_t rebuilds_ = 0;
   PairShear shear_;                      // per pair of list_
   std::vector<std::uint8_t> touching_;   // per pair: in contact at the last evaluation

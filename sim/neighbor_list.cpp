@@ -171,7 +171,7 @@ NeighborList build_neighbor_list(const Particles& p, const io::Box& box, double 
       const bool fixed_i = p.fixed(i);
       auto consider = [&](std::uint32_t j, bool need_greater) {
         if (j == i || (need_greater && j < i) || (fixed_i && p.fixed(j))) return;
-        if (within(i, j)) mine.emplace_back(std::min(i, j), std::max(i, j));
+        if (within(i, j)) mine.emplace_back(p.rank[i] < p.rank[j] ? Pair{i, j} : Pair{j, i});
       };
       if (is_small[i]) {
         small_grid.for_each_near(p.x[i], p.y[i], p.z[i], p.radius[i] + r_small + skin,
@@ -185,7 +185,7 @@ NeighborList build_neighbor_list(const Particles& p, const io::Box& box, double 
     }
   }
 
-  // Counting sort by owner, then partners ascending: a canonical order.
+  // Counting sort by owner, then partners by ascending rank: a canonical order.
   std::size_t num_pairs = 0;
   for (const auto& f : found) {
     num_pairs += f.size();
@@ -198,22 +198,30 @@ NeighborList build_neighbor_list(const Particles& p, const io::Box& box, double 
   for (const auto& f : found) {
     for (const auto& [i, j] : f) list.second[fill[i]++] = j;
   }
+  const auto by_rank = [&p](std::uint32_t a, std::uint32_t b) { return p.rank[a] < p.rank[b]; };
   for (std::uint32_t i = 0; i < n; ++i) {
-    std::sort(list.second.begin() + list.offsets[i], list.second.begin() + list.offsets[i + 1]);
+    std::sort(list.second.begin() + list.offsets[i], list.second.begin() + list.offsets[i + 1], by_rank);
     std::fill(list.first.begin() + list.offsets[i], list.first.begin() + list.offsets[i + 1], i);
   }
 
+  // Incidence in ascending partner rank: owners visited in rank order put,
+  // for each particle, the lower-ranked partners (it is their second) before
+  // its own pairs (higher-ranked partners, already sorted).
   for (std::size_t q = 0; q < num_pairs; ++q) {
     ++list.incident_offsets[list.first[q] + 1];
     ++list.incident_offsets[list.second[q] + 1];
   }
   for (std::size_t i = 0; i < n; ++i) list.incident_offsets[i + 1] += list.incident_offsets[i];
   list.incident.resize(2 * num_pairs);
+  std::vector<std::uint32_t> storage_of(n);
+  for (std::uint32_t i = 0; i < n; ++i) storage_of[p.rank[i]] = i;
   fill.assign(list.incident_offsets.begin(), list.incident_offsets.end() - 1);
-  for (std::size_t q = 0; q < num_pairs; ++q) {
-    const auto code = static_cast<std::uint32_t>(q << 1);
-    list.incident[fill[list.first[q]]++] = code;
-    list.incident[fill[list.second[q]]++] = code | 1u;
+  for (const std::uint32_t i : storage_of) {
+    for (auto q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
+      const auto code = static_cast<std::uint32_t>(q << 1);
+      list.incident[fill[i]++] = code;
+      list.incident[fill[list.second[q]]++] = code | 1u;
+    }
   }
   return list;
 }

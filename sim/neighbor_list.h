@@ -19,13 +19,14 @@
 namespace powderflow::sim {
 
 struct NeighborList {
-  // Pairs p = offsets[i] .. offsets[i+1]-1 have first[p] == i < second[p];
-  // within one i the partners ascend. The pair set depends only on the
-  // positions, never on the order cells were visited.
+  // Storage indices. Pairs p = offsets[i] .. offsets[i+1]-1 have
+  // first[p] == i and rank[i] < rank[second[p]] (Particles::rank); within one
+  // i the partners' ranks ascend. The pair set depends only on the positions,
+  // never on the order cells were visited.
   std::vector<std::uint32_t> offsets;  // size n + 1
   std::vector<std::uint32_t> first, second;
   // Pairs touching particle k: incident[incident_offsets[k] .. incident_offsets[k+1]-1],
-  // each (pair index << 1) | (k == second[p]), pair indices ascending.
+  // each (pair index << 1) | (k == second[p]), partners' ranks ascending.
   std::vector<std::uint32_t> incident_offsets;
   std::vector<std::uint32_t> incident;
   double skin = 0.0;

@@ -1,7 +1,9 @@
 // The engine's particle storage: structure of arrays, one array per component,
 // plus the per-particle quantities only the time loop needs (inverse mass and
-// inertia, force and torque accumulators). Index order is the order of the
-// initial frame and never changes during a run.
+// inertia, force and torque accumulators). The engine re-sorts storage along
+// a space-filling curve at neighbour rebuilds; `rank` (the index in the
+// initial frame) is the canonical order that pair orientation and every sum
+// follow, so results do not depend on the storage order.
 #pragma once
 
 #include <cstddef>
@@ -27,10 +29,15 @@ struct Particles {
   std::vector<double> wx, wy, wz;
   std::vector<double> fx, fy, fz;  // total force of the last force evaluation
   std::vector<double> tx, ty, tz;  // total torque of the last force evaluation
+  std::vector<std::uint32_t> rank;  // index in the initial frame: a permutation of 0..n-1
 
   std::size_t size() const { return id.size(); }
   bool fixed(std::size_t i) const { return inv_mass[i] == 0.0; }
+  // New particles get rank = index.
   void resize(std::size_t n) {
+    const std::size_t old = rank.size();
+    rank.resize(n);
+    for (std::size_t i = old; i < n; ++i) rank[i] = static_cast<std::uint32_t>(i);
     id.resize(n);
     species.resize(n);
     for (auto* v : {&radius, &inv_radius, &mass, &inv_mass, &inv_inertia, &x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx,

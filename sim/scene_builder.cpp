@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sim/contact_law.h"
+#include "sim/space_filling_curve.h"
 #include "sim/timestep.h"
 
 namespace powderflow::sim {
@@ -145,22 +146,6 @@ void push(io::ParticleArrays& a, std::int32_t species, double radius, double mas
   a.y.push_back(y);
   a.z.push_back(z);
   for (auto* v : {&a.vx, &a.vy, &a.vz, &a.wx, &a.wy, &a.wz}) v->push_back(0.0);
-}
-
-// Morton (Z-order) key of a position quantised on cells of size `cell`: 21
-// bits per axis interleaved, so nearby particles get nearby keys.
-std::uint64_t morton_key(double x, double y, double z, double cell) {
-  auto spread = [](std::uint64_t v) {
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-  };
-  auto q = [cell](double c) { return static_cast<std::uint64_t>(std::max(0.0, std::floor(c / cell))); };
-  return spread(q(x)) | spread(q(y)) << 1 | spread(q(z)) << 2;
 }
 
 // Lubricant is created host by host and then in free space; the engine's

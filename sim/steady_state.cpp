@@ -4,17 +4,18 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "sim/state_text.h"
 
 namespace powderflow::sim {
 
-SteadyStateDetector::SteadyStateDetector(double window, double tolerance)
-    : window_(window), tolerance_(tolerance) {
-  if (!(window > 0.0) || !(tolerance > 0.0)) {
+SteadyStateDetector::SteadyStateDetector(double window, double tolerance, int blocks)
+    : window_(window), tolerance_(tolerance), blocks_(blocks) {
+  if (!(window > 0.0) || !(tolerance > 0.0) || blocks < 1) {
     throw std::invalid_argument(
-        "steady-state detection needs run.steady_window > 0 and "
-        "run.steady_tolerance > 0");
+        "steady-state detection needs run.steady_window > 0, run.steady_tolerance > 0 and "
+        "run.steady_blocks >= 1");
   }
 }
 
@@ -27,9 +28,25 @@ bool SteadyStateDetector::add(double time, double kinetic_energy) {
   double sum = 0.0;
   for (const auto& s : samples_) sum += s.second;
   const double mean = sum / static_cast<double>(samples_.size());
-  const bool steady = std::all_of(samples_.begin(), samples_.end(), [&](const auto& s) {
-    return std::abs(s.second - mean) <= tolerance_ * mean;
-  });
+  const double band = tolerance_ * mean;
+  bool steady = true;
+  if (blocks_ == 1) {
+    steady = std::all_of(samples_.begin(), samples_.end(),
+                         [&](const auto& s) { return std::abs(s.second - mean) <= band; });
+  } else {
+    // Span k holds the samples with (t - t0) * B / (t_last - t0) in [k, k + 1).
+    const double t0 = samples_.front().first, span = (samples_.back().first - t0) / blocks_;
+    std::vector<double> block_sum(static_cast<std::size_t>(blocks_), 0.0);
+    std::vector<std::size_t> block_count(block_sum.size(), 0);
+    for (const auto& [t, ke] : samples_) {
+      const auto k = std::min(static_cast<std::size_t>((t - t0) / span), block_sum.size() - 1);
+      block_sum[k] += ke;
+      ++block_count[k];
+    }
+    for (std::size_t k = 0; k < block_sum.size() && steady; ++k) {
+      steady = block_count[k] > 0 && std::abs(block_sum[k] / static_cast<double>(block_count[k]) - mean) <= band;
+    }
+  }
   if (steady) start_ = samples_.front().first;
   return steady;
 }

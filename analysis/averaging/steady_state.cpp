@@ -11,10 +11,30 @@ SteadyState detect_steady_state(const std::vector<double>& time, const std::vect
                                 const SteadyStateParams& params) {
   if (time.size() != kinetic_energy.size())
     throw std::invalid_argument("time and KE series differ in length");
-  if (!(params.window > 0) || !(params.tolerance > 0)) {
-    throw std::invalid_argument("steady-state window and tolerance must be > 0");
+  if (!(params.window > 0) || !(params.tolerance > 0) || params.blocks < 1) {
+    throw std::invalid_argument("steady-state window and tolerance must be > 0, blocks >= 1");
   }
   const std::size_t n = time.size();
+  std::vector<double> prefix(n + 1, 0.0);  // for span means
+  for (std::size_t k = 0; k < n; ++k) prefix[k + 1] = prefix[k] + kinetic_energy[k];
+  // Span k of [s, e) holds the samples with (t - t_s) * B / (t_{e-1} - t_s) in [k, k + 1).
+  auto spans_in_band = [&](std::size_t s, std::size_t e, double mean, double band) {
+    const double t0 = time[s], span = (time[e - 1] - t0) / params.blocks;
+    std::size_t begin = s;
+    for (int k = 0; k < params.blocks; ++k) {
+      std::size_t end = e;
+      if (k + 1 < params.blocks) {
+        end = static_cast<std::size_t>(
+            std::lower_bound(time.begin() + static_cast<std::ptrdiff_t>(begin), time.begin() + static_cast<std::ptrdiff_t>(e),
+                             t0 + (k + 1) * span) - time.begin());
+      }
+      if (end == begin) return false;
+      const double block_mean = (prefix[end] - prefix[begin]) / static_cast<double>(end - begin);
+      if (std::abs(block_mean - mean) > band) return false;
+      begin = end;
+    }
+    return true;
+  };
   // Sliding window [s, e) with running sum and monotone deques for min/max.
   std::deque<std::size_t> lo, hi;
   double sum = 0;
@@ -34,7 +54,10 @@ SteadyState detect_steady_state(const std::vector<double>& time, const std::vect
     if (e == n && time[n - 1] < t_end - slack) break;  // the window runs past the series
     const double mean = sum / static_cast<double>(e - s);
     const double band = params.tolerance * std::abs(mean);
-    if (kinetic_energy[hi.front()] - mean <= band && mean - kinetic_energy[lo.front()] <= band) {
+    const bool steady = params.blocks == 1
+                            ? kinetic_energy[hi.front()] - mean <= band && mean - kinetic_energy[lo.front()] <= band
+                            : spans_in_band(s, e, mean, band);
+    if (steady) {
       return {true, s, time[s]};
     }
     sum -= kinetic_energy[s];

@@ -4,7 +4,9 @@
 // within +-tolerance of its mean. Here: the steady window starts at the first
 // sample t_s such that every KE sample in [t_s, t_s + window] lies within
 // tolerance * mean of that interval's mean (the interval must lie inside the
-// series); the steady state then lasts to the end of the series.
+// series); the steady state then lasts to the end of the series. With
+// blocks = B > 1 the interval is cut into B equal spans and each span's mean
+// must lie in the band instead (the engine's run.steady_blocks, same rule).
 #pragma once
 
 #include <cstddef>
@@ -15,6 +17,7 @@ namespace powderflow::analysis {
 struct SteadyStateParams {
   double window = 5.0;      // tau
   double tolerance = 0.01;  // relative KE band
+  int blocks = 5;           // 1: every sample in the band
 };
 
 struct SteadyState {

@@ -351,8 +351,18 @@ void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
     if (!fs::exists(dump)) {
       throw std::runtime_error(dump.string() + ": no LIGGGHTS dump (run run_all.sh or slurm_array.sh first)");
     }
-    const std::vector<std::string> args = {dump.string(), "--species-map", "1=bulk,2=lubricant,3=bed", "--dt",
-                                           number_text(c.scene.time_step)};
+    // The scene's steady-state rule, as the engine would have applied it.
+    const std::vector<std::string> args = {dump.string(),
+                                           "--species-map",
+                                           "1=bulk,2=lubricant,3=bed",
+                                           "--dt",
+                                           number_text(c.scene.time_step),
+                                           "--steady-window",
+                                           number_text(c.scene.steady_window),
+                                           "--steady-tolerance",
+                                           number_text(c.scene.steady_tolerance),
+                                           "--steady-blocks",
+                                           std::to_string(c.scene.steady_blocks)};
     io::Json run;
     run["action"] = "LIGGGHTS dump ingested";
     // LIGGGHTS records no steady-state time: analyze detects it from the

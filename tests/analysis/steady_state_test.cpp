@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 namespace powderflow::analysis {
 namespace {
@@ -17,13 +18,36 @@ TEST(SteadyState, FindsTheStepAndRejectsARamp) {
   ASSERT_TRUE(s.found);
   EXPECT_EQ(s.first, 30u);
   EXPECT_NEAR(s.time, 3.0, 1e-12);
-  // Tolerance below the oscillation: not steady.
-  EXPECT_FALSE(detect_steady_state(t, ke, {5.0, 0.002}).found);
+  // Tolerance below the oscillation: not steady sample by sample, but the
+  // means of five 1-tau spans of a 0.4 % oscillation lie within 0.2 %.
+  EXPECT_FALSE(detect_steady_state(t, ke, {5.0, 0.002, 1}).found);
+  EXPECT_TRUE(detect_steady_state(t, ke, {5.0, 0.002, 5}).found);
   // A window longer than the steady part: not found.
   EXPECT_FALSE(detect_steady_state(t, ke, {18.0, 0.01}).found);
   std::vector<double> ramp;
   for (const double x : t) ramp.push_back(1 + x);
   EXPECT_FALSE(detect_steady_state(t, ramp, {5.0, 0.01}).found);
+}
+
+// Sample noise of +-5 % (a 180-particle flow's kinetic energy) defeats the
+// literal 1 % band; span means see through it, and still reject a drift of
+// 7-10 % per window (span means lie 0.4 window-drifts off the mean: drift
+// beyond 2.5 % per window fails even without noise).
+TEST(SteadyState, SpanMeansSeeThroughNoiseButNotThroughDrift) {
+  std::vector<double> t, noisy, drifting;
+  std::uint32_t state = 12345;
+  for (int k = 0; k <= 2000; ++k) {
+    state = state * 1664525u + 1013904223u;  // LCG: reproducible noise in [-1, 1)
+    const double u = static_cast<double>(state >> 8) / static_cast<double>(1u << 23) - 1.0;
+    t.push_back(0.01 * k);
+    noisy.push_back(1.0 + 0.05 * u);
+    drifting.push_back(1.0 + 0.02 * t.back() + 0.05 * u);
+  }
+  EXPECT_FALSE(detect_steady_state(t, noisy, {5.0, 0.01, 1}).found);
+  const auto s = detect_steady_state(t, noisy, {5.0, 0.01, 5});
+  ASSERT_TRUE(s.found);
+  EXPECT_EQ(s.first, 0u);
+  EXPECT_FALSE(detect_steady_state(t, drifting, {5.0, 0.01, 5}).found);
 }
 
 TEST(SteadyState, InstantsAreUniform) {

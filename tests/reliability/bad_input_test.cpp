@@ -90,7 +90,7 @@ struct ReadOnlyDir {
     }
     // nobody must reach the program and the scene: every parent directory
     // searchable by others (true on this project's machines, checked here).
-    for (const std::string p : {std::string(POWDERFLOW_BINARY), demo_scene()}) {
+    for (const std::string& p : {std::string(POWDERFLOW_BINARY), demo_scene()}) {
       if (::access(p.c_str(), R_OK) != 0) skip_reason = "cannot check access for " + p;
     }
     ::chmod(path.c_str(), 0755);  // owned by root: nobody cannot write

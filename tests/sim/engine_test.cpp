@@ -281,6 +281,42 @@ TEST(EngineVerification, RebuildTimingDoesNotChangeTheTrajectory) {
   expect_same_state(a.frame(), b.frame());
 }
 
+// Storage is re-sorted along a Morton curve at rebuilds; pair orientation and
+// every sum follow the particles' ranks, so no bit depends on storage order.
+TEST(EngineVerification, StorageReorderingDoesNotChangeTheTrajectory) {
+  omp_set_num_threads(1);
+  const io::Scene s = tiny_chute();
+  const io::Frame start = build_chute(s);
+  Engine fixed_order(s, start), resorted(s, start);
+  fixed_order.set_storage_reordering(false);
+  fixed_order.set_side_walls(true);
+  resorted.set_side_walls(true);
+  for (int k = 0; k < 800; ++k) {
+    if (k == 500) {
+      fixed_order.start_flow();
+      resorted.start_flow();
+    }
+    fixed_order.step();
+    resorted.request_rebuild();
+    resorted.step();
+  }
+  const auto& ranks = resorted.particles().rank;
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < ranks.size(); ++i) moved += ranks[i] != i;
+  EXPECT_GT(moved, ranks.size() / 2) << "storage order must really differ from the initial order";
+  for (std::size_t i = 0; i < ranks.size(); ++i) ASSERT_EQ(fixed_order.particles().rank[i], i) << "back in rank order";
+  expect_same_state(fixed_order.frame(), resorted.frame());
+  EXPECT_EQ(fixed_order.frame().particles.id, start.particles.id) << "frames keep the initial order";
+  EXPECT_EQ(resorted.frame().particles.id, start.particles.id);
+  EXPECT_EQ(fixed_order.kinetic_energy(), resorted.kinetic_energy());
+  const io::Checkpoint a = fixed_order.checkpoint(), b = resorted.checkpoint();
+  EXPECT_GT(a.history.size(), 10u);
+  EXPECT_EQ(a.history.id_i, b.history.id_i) << "checkpoints list springs in id order";
+  EXPECT_EQ(a.history.id_j, b.history.id_j);
+  EXPECT_EQ(a.history.sx, b.history.sx);
+  EXPECT_EQ(a.engine_state, b.engine_state);
+}
+
 TEST(EngineVerification, RestartFromACheckpointContinuesBitwise) {
   omp_set_num_threads(1);
   const io::Scene s = tiny_chute();

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <set>
 #include <utility>
 
@@ -74,6 +75,40 @@ TEST(NeighborList, FindsExactlyTheBruteForcePairsOfAPolydisperseMixture) {
       }
     }
     EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int s) { return s == 2; }));
+  }
+}
+
+// With storage order unlike rank order, pairs are oriented and incident
+// lists sorted by rank: the orders every force sum follows.
+TEST(NeighborList, OrientsPairsAndSortsIncidenceByRank) {
+  io::Box box;
+  box.lo = {0.0, 0.0, 0.0};
+  box.hi = {5.0, 4.0, 3.0};
+  box.periodic = {true, true, false};
+  Particles p = random_mixture(60, 3000, 20, box, 9);
+  std::mt19937 rng(5);
+  std::shuffle(p.rank.begin(), p.rank.end(), rng);
+  const NeighborList list = build_neighbor_list(p, box, 0.02);
+  PairSet unordered;
+  for (std::size_t q = 0; q < list.num_pairs(); ++q) {
+    unordered.emplace(std::min(list.first[q], list.second[q]), std::max(list.first[q], list.second[q]));
+  }
+  EXPECT_EQ(unordered, brute_force(p, box, 0.02));
+  for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i) {
+    for (auto q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
+      EXPECT_LT(p.rank[list.first[q]], p.rank[list.second[q]]);
+      if (q > list.offsets[i]) EXPECT_LT(p.rank[list.second[q - 1]], p.rank[list.second[q]]);
+    }
+  }
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    std::uint32_t previous = 0;
+    for (auto e = list.incident_offsets[k]; e < list.incident_offsets[k + 1]; ++e) {
+      const auto code = list.incident[e], q = code >> 1;
+      const auto partner = (code & 1u) ? list.first[q] : list.second[q];
+      ASSERT_EQ((code & 1u) ? list.second[q] : list.first[q], k);
+      if (e > list.incident_offsets[k]) EXPECT_LT(previous, p.rank[partner]);
+      previous = p.rank[partner];
+    }
   }
 }
 

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
 
 namespace powderflow::sim {
 namespace {
@@ -39,6 +42,29 @@ TEST(SteadyStateDetector, FluctuationsBeyondTheBandAreNotSteady) {
     const double t = 0.01 * k;
     EXPECT_FALSE(d.add(t, 3.0 * (1.0 + 0.05 * std::sin(37.0 * t))));
   }
+}
+
+// +-5 % sample noise (a 180-particle flow) never passes the literal band;
+// the means of five spans do, and a 7-10 % drift per window still fails them.
+TEST(SteadyStateDetector, SpanMeansSeeThroughNoiseButNotThroughDrift) {
+  SteadyStateDetector literal(5.0, 0.01, 1), spans(5.0, 0.01, 5), drift(5.0, 0.01, 5);
+  std::uint32_t state = 12345;
+  bool literal_steady = false, drift_steady = false;
+  std::optional<double> detected_at;
+  for (int k = 0; k <= 2000; ++k) {
+    state = state * 1664525u + 1013904223u;
+    const double u = static_cast<double>(state >> 8) / static_cast<double>(1u << 23) - 1.0;
+    const double t = 0.01 * k;
+    literal_steady |= literal.add(t, 1.0 + 0.05 * u);
+    if (spans.add(t, 1.0 + 0.05 * u)) detected_at = t;
+    drift_steady |= drift.add(t, 1.0 + 0.02 * t + 0.05 * u);
+  }
+  EXPECT_FALSE(literal_steady);
+  ASSERT_TRUE(detected_at);
+  EXPECT_NEAR(*detected_at, 5.0, 1e-9) << "steady as soon as one window is covered";
+  EXPECT_EQ(*spans.start_time(), 0.0);
+  EXPECT_FALSE(drift_steady);
+  EXPECT_THROW(SteadyStateDetector(5.0, 0.01, 0), std::invalid_argument);
 }
 
 TEST(SteadyStateDetector, RestoredDetectorDecidesLikeTheOriginal) {
