@@ -311,6 +311,10 @@ std::vector<KeyDef> make_keys() {
                &Scene::steady_window));
   add(real_key("run.steady_tolerance", "-", 0.01, Range{0, 1, true, true},
                "relative band for steady state (paper: 1 %)", &Scene::steady_tolerance));
+  add(real_key("run.after_steady", "tau", 0, kNonNegative,
+               "flow ends this long after the steady state began (its averaging window; the paper: >= 2000 d_p "
+               "of travel); 0 = run the whole run.duration",
+               &Scene::after_steady));
   add(int_key<int>("run.steady_blocks", "-", 5, 1, 1000,
                    "steady state tests the means of this many equal spans of the window against the band "
                    "(1 = every kinetic-energy sample, the paper's literal rule)",

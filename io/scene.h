@@ -82,6 +82,7 @@ struct Scene {
   int compression = 1;            // deflate level, 0 = off
   double steady_window = 5.0;     // tau
   double steady_tolerance = 0.01; // relative KE band
+  double after_steady = 0.0;       // tau of flow after the steady state began; 0: run the whole duration
   int steady_blocks = 5;          // 1: every KE sample in the band; B: the means of B equal spans
   std::int64_t check_every = 100; // steps between stability checks
   double max_overlap = 0.2;       // fraction of the smaller radius

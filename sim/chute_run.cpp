@@ -95,12 +95,20 @@ void flow(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, const 
       std::max<std::int64_t>(1, std::llround(scene.output_interval / scene.time_step));
   const std::size_t mobile = mobile_count(engine);
   const auto t0 = Clock::now();
-  while (engine.step_count() < total) {
+  // run.after_steady > 0: the flow ends that long after the steady state began
+  // (the paper's protocol: run to steady state, then average over a window).
+  auto window_complete = [&] {
+    const auto t_s = engine.steady_state_time();
+    return scene.after_steady > 0.0 && t_s && engine.time() >= *t_s + scene.after_steady - 0.5 * scene.time_step;
+  };
+  bool done = engine.step_count() >= total || window_complete();
+  while (!done) {
     engine.step();
     ++summary.flow_steps;
     if (engine.steady_state_just_detected()) writer.set_steady_state_time(*engine.steady_state_time());
     const std::int64_t s = engine.step_count();
-    if (s % out_every == 0 || s == total) write_output(engine, writer, scene, s == total, summary);
+    done = s >= total || window_complete();
+    if (s % out_every == 0 || done) write_output(engine, writer, scene, done, summary);
     if (options.progress && s % kProgressEvery == 0) {
       options.progress(progress_of(engine, false, total, mobile));
     }

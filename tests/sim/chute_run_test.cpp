@@ -105,6 +105,36 @@ TEST(ChuteRun, CommandLineRunAndRestart) {
   fs::remove_all(dir);
 }
 
+// run.after_steady: the flow ends that long after the recorded steady-state
+// start, with a last frame there, instead of running to run.duration.
+TEST(ChuteRun, AfterSteadyEndsTheFlowAtTheEndOfTheAveragingWindow) {
+  omp_set_num_threads(1);
+  const fs::path dir = temp_dir();
+  io::Scene scene = tiny_run_scene();
+  scene.duration = 0.05;
+  scene.steady_tolerance = 0.9;  // any sampled energy passes: steady after one window
+  scene.steady_blocks = 1;
+  scene.after_steady = 0.00237;
+  RunOptions options;
+  options.output = (dir / "after.h5").string();
+  options.overwrite = true;
+  const RunSummary summary = run_chute(scene, options);
+  ASSERT_TRUE(summary.steady_state_time);
+  const double end = *summary.steady_state_time + scene.after_steady;
+  EXPECT_NEAR(summary.final_time, end, 0.5 * scene.time_step + 1e-12);
+  EXPECT_LT(summary.final_time, 0.5 * scene.duration);
+  {
+    const io::H5mdReader reader(options.output);
+    EXPECT_NEAR(reader.read_frame(reader.num_frames() - 1).time, summary.final_time, 1e-12) << "a last frame at the end";
+    EXPECT_EQ(reader.steady_state_time(), summary.steady_state_time);
+  }
+
+  scene.after_steady = 0.0;  // off: the whole duration
+  scene.duration = 0.004;
+  EXPECT_NEAR(run_chute(scene, options).final_time, scene.duration, 1e-12);
+  fs::remove_all(dir);
+}
+
 TEST(ChuteRun, InstabilityStopsTheRunAndLeavesAValidFileWithoutNaN) {
   omp_set_num_threads(1);
   const fs::path dir = temp_dir();
