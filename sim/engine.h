@@ -71,7 +71,7 @@ class Engine {
   io::Checkpoint checkpoint() const;
   // Rebuilds the neighbour list before the next force evaluation. Results do
   // not depend on when the list is rebuilt: each particle sums its touching
-  // pairs in ascending partner index, whatever the list holds besides.
+  // pairs in ascending partner rank, whatever the list holds besides.
   void request_rebuild() { rebuild_pending_ = true; }
   // Storage re-sorting at rebuilds (on by default). Off puts storage back in
   // the initial frame's order at the next step and keeps it there. Off or on,
