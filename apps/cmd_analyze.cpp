@@ -206,6 +206,7 @@ struct Settings {
   bool force = false;  // replace the results of an earlier analysis
   io::LiggghtsDumpOptions dump;
   std::optional<double> from;
+  std::optional<double> to;  // end of the averaging window (inclusive); unset: the last frame
   bool all = false;
   std::size_t instants = 0;
   analysis::SteadyStateParams steady;
@@ -313,17 +314,21 @@ int run(const Settings& s) {
     window["source"] = "detected (kinetic energy)";
     first = steady.first;
   }
-  if (first >= times.size())
-    throw std::runtime_error("the averaging window holds no frame (--from beyond the end?)");
-  const auto instants = analysis::select_instants(first, times.size() - first, s.instants);
+  const std::size_t last =
+      s.to ? static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), *s.to) - times.begin())
+           : times.size();
+  if (first >= last)
+    throw std::runtime_error("the averaging window holds no frame (--from beyond the end, or --to before the start?)");
+  if (s.to) window["to_option"] = *s.to;
+  const auto instants = analysis::select_instants(first, last - first, s.instants);
   std::vector<char> wanted(times.size(), 0);
   for (const auto k : instants) wanted[k] = 1;
   const double interval = instants.size() > 1 ? (times[instants.back()] - times[instants.front()]) /
                                                     static_cast<double>(instants.size() - 1)
                                               : 0.0;
   window["from_time"] = times[first];
-  window["to_time"] = times.back();
-  window["frames_in_window"] = times.size() - first;
+  window["to_time"] = times[last - 1];
+  window["frames_in_window"] = last - first;
   window["steady_window_tau"] = s.steady.window;
   window["steady_tolerance"] = s.steady.tolerance;
   window["steady_blocks"] = s.steady.blocks;
@@ -333,7 +338,7 @@ int run(const Settings& s) {
     csv << "frame,step,time,ke_translational,ke_rotational,in_window,analyzed\n";
     for (std::size_t k = 0; k < times.size(); ++k) {
       csv << k << "," << steps[k] << "," << times[k] << "," << ke[k].translational << "," << ke[k].rotational
-          << "," << (k >= first) << "," << static_cast<int>(wanted[k]) << "\n";
+          << "," << (k >= first && k < last) << "," << static_cast<int>(wanted[k]) << "\n";
     }
   }
 
@@ -629,6 +634,7 @@ int cmd_analyze(const Args& args) {
       "out,o", po::value(&s.out_dir)->required(), "output folder (CSV files and summary.json)")(
       "from", po::value(&from), "average from time T (tau) instead of the steady-state start")(
       "all", po::bool_switch(&s.all), "average over every frame")(
+      "to", po::value<double>(), "end the averaging window at time T (tau; default: the last frame)")(
       "instants", po::value(&s.instants)->default_value(0),
       "N instants spread uniformly over the window (0: every frame)")(
       "steady-window", po::value(&s.steady.window)->default_value(5.0), "steady-state window, tau")(
@@ -666,6 +672,7 @@ int cmd_analyze(const Args& args) {
   const po::variables_map& vm = *parsed;
   if (s.inputs.empty()) throw std::runtime_error("no trajectory given (see --help)");
   if (vm.count("from")) s.from = from;
+  if (vm.count("to")) s.to = vm["to"].as<double>();
   if (s.all && s.from) throw std::runtime_error("--all and --from exclude each other");
   if (vm.count("zmin")) s.z_min = z_min;
   if (vm.count("zmax")) s.z_max = z_max;

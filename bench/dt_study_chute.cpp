@@ -5,6 +5,8 @@
 // are compared with the smallest step's. Runs that blow up stop with the
 // engine's stability error and are marked unstable.
 //   bench_dt_study_chute SCENE.ini OUT_DIR FLOW_TAU [key=value ...]
+//   bench_dt_study_chute --chart OUT_DIR     (charts again from OUT_DIR/dt_chute.csv)
+// Unstable steps are marked on the deviation chart at zero deviation.
 #include <omp.h>
 
 #include <cmath>
@@ -14,6 +16,8 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -96,11 +100,76 @@ Outcome run_flow(const pf::io::Scene& scene, const pf::io::Frame& start, double 
   return out;
 }
 
+// (a) CPU time per tau and (c) deviations from the smallest step, per
+// stiffness, from the CSV the runs wrote.
+void draw_charts(const std::filesystem::path& out_dir) {
+  std::ifstream in(out_dir / "dt_chute.csv");
+  if (!in) throw std::runtime_error((out_dir / "dt_chute.csv").string() + ": cannot read");
+  std::map<double, std::vector<std::pair<double, Outcome>>> results;
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::vector<std::string> cell;
+    for (std::string c; std::getline(row, c, ',');) cell.push_back(c);
+    if (cell.size() != 9) throw std::runtime_error("dt_chute.csv: expected 9 columns in: " + line);
+    Outcome r;
+    r.cpu_per_tau = std::stod(cell[3]);
+    r.q = std::stod(cell[4]);
+    r.q_err = std::stod(cell[5]);
+    r.n_pl = std::stod(cell[6]);
+    r.n_pl_err = std::stod(cell[7]);
+    r.unstable = cell[8] != "ok";
+    results[std::stod(cell[0])].push_back({std::stod(cell[2]), r});
+  }
+  pf::viz::Chart cost{.title = "CPU time per simulated tau (one thread)", .x_label = "log10 time step (tau)",
+                      .y_label = "log10 CPU seconds per tau"};
+  pf::viz::Chart dev{.title = "Deviation from the smallest step (error bars: block standard error)",
+                     .x_label = "log10 time step (tau)", .y_label = "relative deviation"};
+  for (auto it = results.rbegin(); it != results.rend(); ++it) {
+    const auto& [scale, runs] = *it;
+    char label[64];
+    std::snprintf(label, sizeof label, "Y x %g", scale);
+    pf::viz::Series c{.label = label}, dq{.label = std::string(label) + " Q_p"},
+        dn{.label = std::string(label) + " n_pl"},
+        bad{.label = std::string(label) + " unstable", .style = pf::viz::SeriesStyle::kPoints};
+    const Outcome& ref = runs.front().second;
+    for (const auto& [dt, r] : runs) {
+      if (r.unstable) {
+        bad.x.push_back(std::log10(dt));
+        bad.y.push_back(0.0);
+        continue;
+      }
+      c.x.push_back(std::log10(dt));
+      c.y.push_back(std::log10(r.cpu_per_tau));
+      dq.x.push_back(std::log10(dt));
+      dq.y.push_back(r.q / ref.q - 1);
+      dq.yerr.push_back(std::hypot(r.q_err / ref.q, ref.q_err / ref.q));
+      dn.x.push_back(std::log10(dt));
+      dn.y.push_back(r.n_pl / ref.n_pl - 1);
+      dn.yerr.push_back(std::hypot(r.n_pl_err / ref.n_pl, ref.n_pl_err / ref.n_pl));
+    }
+    if (!c.x.empty()) {
+      cost.series.push_back(c);
+      dev.series.push_back(dq);
+      if (ref.n_pl > 0) dev.series.push_back(dn);
+    }
+    if (!bad.x.empty()) dev.series.push_back(bad);
+  }
+  pf::viz::write_chart_png(cost, out_dir / "dt_chute_cost.png");
+  pf::viz::write_chart_png(dev, out_dir / "dt_chute_deviation.png");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--chart") {
+    draw_charts(argv[2]);
+    return 0;
+  }
   if (argc < 4) {
-    std::cerr << "usage: bench_dt_study_chute SCENE.ini OUT_DIR FLOW_TAU [key=value ...]\n";
+    std::cerr << "usage: bench_dt_study_chute SCENE.ini OUT_DIR FLOW_TAU [key=value ...]\n"
+                 "       bench_dt_study_chute --chart OUT_DIR\n";
     return 2;
   }
   omp_set_num_threads(1);  // CPU time per tau = wall time on an idle core
@@ -111,7 +180,6 @@ int main(int argc, char** argv) {
   const pf::io::Scene base = pf::io::read_scene(argv[1], base_overrides);
   std::ofstream csv(out_dir / "dt_chute.csv");
   csv << "stiffness_scale,youngs_modulus,dt,cpu_s_per_tau,flow_rate,flow_rate_err,n_pl,n_pl_err,status\n";
-  std::map<double, std::vector<std::pair<double, Outcome>>> results;
 
   for (double scale : {1.0, 0.1, 0.01}) {
     std::vector<std::string> overrides = base_overrides;
@@ -144,7 +212,6 @@ int main(int argc, char** argv) {
       od.push_back("run.time_step=" + std::to_string(dt));
       const pf::io::Scene scene = pf::io::read_scene(argv[1], od);
       const Outcome r = run_flow(scene, start, flow_tau);
-      results[scale].push_back({dt, r});
       char row[320];
       std::snprintf(row, sizeof row, "%g,%g,%g,%.4g,%.5g,%.3g,%.5g,%.3g,%s\n", scale, scene.youngs_modulus, dt,
                     r.cpu_per_tau, r.q, r.q_err, r.n_pl, r.n_pl_err, r.unstable ? "unstable" : "ok");
@@ -154,33 +221,6 @@ int main(int argc, char** argv) {
     }
   }
 
-  // (a) CPU time per tau and (c) deviations from the smallest step, per stiffness.
-  pf::viz::Chart cost{.title = "CPU time per simulated tau (one thread)", .x_label = "log10 time step (tau)",
-                      .y_label = "log10 CPU seconds per tau"};
-  pf::viz::Chart dev{.title = "Deviation from the smallest step (error bars: block standard error)",
-                     .x_label = "log10 time step (tau)", .y_label = "relative deviation"};
-  for (const auto& [scale, runs] : results) {
-    char label[64];
-    std::snprintf(label, sizeof label, "Y x %g", scale);
-    pf::viz::Series c{.label = label}, dq{.label = std::string(label) + " Q_p"},
-        dn{.label = std::string(label) + " n_pl"};
-    const Outcome& ref = runs.front().second;
-    for (const auto& [dt, r] : runs) {
-      if (r.unstable) continue;
-      c.x.push_back(std::log10(dt));
-      c.y.push_back(std::log10(r.cpu_per_tau));
-      dq.x.push_back(std::log10(dt));
-      dq.y.push_back(r.q / ref.q - 1);
-      dq.yerr.push_back(std::hypot(r.q_err / ref.q, ref.q_err / ref.q));
-      dn.x.push_back(std::log10(dt));
-      dn.y.push_back(r.n_pl / ref.n_pl - 1);
-      dn.yerr.push_back(std::hypot(r.n_pl_err / ref.n_pl, ref.n_pl_err / ref.n_pl));
-    }
-    cost.series.push_back(c);
-    dev.series.push_back(dq);
-    if (ref.n_pl > 0) dev.series.push_back(dn);
-  }
-  pf::viz::write_chart_png(cost, out_dir / "dt_chute_cost.png");
-  pf::viz::write_chart_png(dev, out_dir / "dt_chute_deviation.png");
+  draw_charts(out_dir);
   return 0;
 }

@@ -21,6 +21,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "viz/markup_escape.h"
+
 namespace powderflow::viz {
 namespace {
 
@@ -62,28 +64,6 @@ void add_frame_field_data(const io::Frame& frame, vtkPolyData* poly) {
   poly->GetFieldData()->AddArray(names);
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -148,7 +128,7 @@ void write_pvd(const std::vector<PvdEntry>& entries, const std::filesystem::path
          "  <Collection>\n";
   out << std::setprecision(17);
   for (const auto& e : entries) {
-    out << "    <DataSet timestep=\"" << e.time << "\" group=\"\" part=\"0\" file=\"" << xml_escape(e.file)
+    out << "    <DataSet timestep=\"" << e.time << "\" group=\"\" part=\"0\" file=\"" << escape_markup(e.file)
         << "\"/>\n";
   }
   out << "  </Collection>\n</VTKFile>\n";

@@ -12,6 +12,7 @@
 #include "io/liggghts_deck.h"
 #include "io/liggghts_dump.h"
 #include "viz/chart.h"
+#include "viz/markup_escape.h"
 #include "viz/render.h"
 
 namespace fs = std::filesystem;
@@ -103,28 +104,6 @@ struct Block {
   bool side_by_side = false;  // HTML: a narrow figure in a row (the snapshots)
 };
 
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 std::string base64(const std::string& bytes) {
   static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -189,7 +168,7 @@ std::string markdown(const std::vector<Block>& doc) {
 
 // The Markdown this report uses inline: `code` and **bold**.
 std::string inline_html(const std::string& s) {
-  const std::string e = html_escape(s);
+  const std::string e = viz::escape_markup(s);
   std::string out;
   bool code = false, bold = false;
   for (std::size_t k = 0; k < e.size(); ++k) {
@@ -211,7 +190,7 @@ std::string inline_html(const std::string& s) {
 
 std::string html(const std::vector<Block>& doc, const fs::path& dir, const std::string& title) {
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" << html_escape(title)
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" << viz::escape_markup(title)
     << "</title>\n<style>\n"
        "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 "
        "1em;color:#222;line-height:1.45}\n"
@@ -235,7 +214,7 @@ std::string html(const std::vector<Block>& doc, const fs::path& dir, const std::
         h << "<p>" << inline_html(b.text) << "</p>\n";
         break;
       case Block::kImage:
-        h << (b.side_by_side ? "<figure class=\"snap\">" : "<figure>") << "<img alt=\"" << html_escape(b.text)
+        h << (b.side_by_side ? "<figure class=\"snap\">" : "<figure>") << "<img alt=\"" << viz::escape_markup(b.text)
           << "\" src=\"data:image/png;base64," << base64(read_bytes(dir / b.image)) << "\"><figcaption>"
           << inline_html(b.text) << "</figcaption></figure>\n";
         break;

@@ -115,6 +115,17 @@ TEST(AnalyzeCommand, SteadyWindowContactsAndFlowRateOfALattice) {
   // --all also averages the 10 fast frames: Q = q (10 * 2 + 50 * 1) / 60.
   EXPECT_NEAR(at(r, {"flow", "flow_rate_bulk", "mean"}), q * 70 / 60, 1e-12 * q);
   EXPECT_NEAR(at(r, {"flow_rate_ratio", "mean"}), 70.0 / 60, 1e-12);
+
+  // --from 0 --to 0.195: frames 0-19, ten fast and ten slow.
+  const auto part = dir / "part";
+  ASSERT_EQ(analyze(dump.string() + " --out " + part.string() + " --from 0 --to 0.195", dir / "log3"), 0)
+      << read_text(dir / "log3");
+  const auto p = summary(part);
+  EXPECT_EQ(at(p, {"window", "frames_in_window"}), 20);
+  EXPECT_NEAR(at(p, {"window", "to_time"}), 0.19, 1e-12);
+  EXPECT_NEAR(at(p, {"flow", "mean_velocity_bulk", "mean"}), 1.5, 1e-12);
+  EXPECT_EQ(analyze(dump.string() + " --out " + (dir / "empty").string() + " --from 0.3 --to 0.2", dir / "log4"), 1);
+  EXPECT_NE(read_text(dir / "log4").find("--to before the start"), std::string::npos) << read_text(dir / "log4");
 }
 
 TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
