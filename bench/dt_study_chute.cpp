@@ -4,11 +4,17 @@
 // tau (one thread: CPU time is what a shared machine cannot inflate), mean bulk flow rate <Q_p> and mean bulk-lubricant contact count <n_pl>
 // are compared with the smallest step's. Runs that blow up stop with the
 // engine's stability error and are marked unstable.
-//   bench_dt_study_chute SCENE.ini OUT_DIR FLOW_TAU [key=value ...]
+//   bench_dt_study_chute [--start RUN.h5] [--twin] [--scales 1,0.1,0.01] [--dt-max DT]
+//                        SCENE.ini OUT_DIR FLOW_TAU [key=value ...]
 //   bench_dt_study_chute --chart OUT_DIR     (charts again from OUT_DIR/dt_chute.csv)
+// --start: every run starts from the last checkpoint of RUN.h5 (a steady flow)
+// instead of a settled fill; --twin: one more run at 1.000001 x the reference
+// step, whose deviation is the realisation spread (rows "twin"; --twin-only:
+// that run alone); rows are appended to an existing OUT_DIR/dt_chute.csv.
 // Unstable steps are marked on the deviation chart at zero deviation.
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <cstdio>
@@ -26,6 +32,7 @@
 #include "analysis/flow/flow.h"
 #include "analysis/packing/packing.h"
 #include "analysis/profiles/profiles.h"
+#include "io/h5md_reader.h"
 #include "io/scene.h"
 #include "sim/engine.h"
 #include "sim/scene_builder.h"
@@ -105,7 +112,12 @@ Outcome run_flow(const pf::io::Scene& scene, const pf::io::Frame& start, double 
 void draw_charts(const std::filesystem::path& out_dir) {
   std::ifstream in(out_dir / "dt_chute.csv");
   if (!in) throw std::runtime_error((out_dir / "dt_chute.csv").string() + ": cannot read");
-  std::map<double, std::vector<std::pair<double, Outcome>>> results;
+  struct Run {
+    double dt;
+    Outcome r;
+    std::string status;  // ok, twin, unstable
+  };
+  std::map<double, std::vector<Run>> results;
   std::string line;
   std::getline(in, line);  // header
   while (std::getline(in, line)) {
@@ -119,45 +131,98 @@ void draw_charts(const std::filesystem::path& out_dir) {
     r.q_err = std::stod(cell[5]);
     r.n_pl = std::stod(cell[6]);
     r.n_pl_err = std::stod(cell[7]);
-    r.unstable = cell[8] != "ok";
-    results[std::stod(cell[0])].push_back({std::stod(cell[2]), r});
+    r.unstable = cell[8] == "unstable";
+    results[std::stod(cell[0])].push_back({std::stod(cell[2]), r, cell[8]});
   }
   pf::viz::Chart cost{.title = "CPU time per simulated tau (one thread)", .x_label = "log10 time step (tau)",
                       .y_label = "log10 CPU seconds per tau"};
   pf::viz::Chart dev{.title = "Deviation from the smallest step (error bars: block standard error)",
                      .x_label = "log10 time step (tau)", .y_label = "relative deviation"};
   for (auto it = results.rbegin(); it != results.rend(); ++it) {
-    const auto& [scale, runs] = *it;
+    auto runs = it->second;
+    std::stable_sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.dt < b.dt; });
+    const auto ref_it = std::find_if(runs.begin(), runs.end(), [](const Run& r) { return r.status == "ok"; });
+    if (ref_it == runs.end()) continue;
+    const Outcome ref = ref_it->r;
     char label[64];
-    std::snprintf(label, sizeof label, "Y x %g", scale);
+    std::snprintf(label, sizeof label, "Y x %g", it->first);
     pf::viz::Series c{.label = label}, dq{.label = std::string(label) + " Q_p"},
         dn{.label = std::string(label) + " n_pl"},
+        twin{.label = std::string(label) + " twin (realisation spread)", .style = pf::viz::SeriesStyle::kPoints},
         bad{.label = std::string(label) + " unstable", .style = pf::viz::SeriesStyle::kPoints};
-    const Outcome& ref = runs.front().second;
-    for (const auto& [dt, r] : runs) {
-      if (r.unstable) {
-        bad.x.push_back(std::log10(dt));
+    auto deviation = [](pf::viz::Series& s, double dt, double v, double err, double v0, double err0) {
+      s.x.push_back(std::log10(dt));
+      s.y.push_back(v / v0 - 1);
+      s.yerr.push_back(std::hypot(err / v0, err0 / v0));
+    };
+    for (const Run& run : runs) {
+      const Outcome& r = run.r;
+      if (run.status == "unstable") {
+        bad.x.push_back(std::log10(run.dt));
         bad.y.push_back(0.0);
-        continue;
+      } else if (run.status == "twin") {
+        deviation(twin, run.dt, r.q, r.q_err, ref.q, ref.q_err);
+        if (ref.n_pl > 0) deviation(twin, run.dt, r.n_pl, r.n_pl_err, ref.n_pl, ref.n_pl_err);
+      } else {
+        c.x.push_back(std::log10(run.dt));
+        c.y.push_back(std::log10(r.cpu_per_tau));
+        deviation(dq, run.dt, r.q, r.q_err, ref.q, ref.q_err);
+        deviation(dn, run.dt, r.n_pl, r.n_pl_err, ref.n_pl, ref.n_pl_err);
       }
-      c.x.push_back(std::log10(dt));
-      c.y.push_back(std::log10(r.cpu_per_tau));
-      dq.x.push_back(std::log10(dt));
-      dq.y.push_back(r.q / ref.q - 1);
-      dq.yerr.push_back(std::hypot(r.q_err / ref.q, ref.q_err / ref.q));
-      dn.x.push_back(std::log10(dt));
-      dn.y.push_back(r.n_pl / ref.n_pl - 1);
-      dn.yerr.push_back(std::hypot(r.n_pl_err / ref.n_pl, ref.n_pl_err / ref.n_pl));
     }
-    if (!c.x.empty()) {
-      cost.series.push_back(c);
-      dev.series.push_back(dq);
-      if (ref.n_pl > 0) dev.series.push_back(dn);
-    }
+    cost.series.push_back(c);
+    dev.series.push_back(dq);
+    if (ref.n_pl > 0) dev.series.push_back(dn);
+    if (!twin.x.empty()) dev.series.push_back(twin);
     if (!bad.x.empty()) dev.series.push_back(bad);
   }
   pf::viz::write_chart_png(cost, out_dir / "dt_chute_cost.png");
   pf::viz::write_chart_png(dev, out_dir / "dt_chute_deviation.png");
+}
+
+std::string exact(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+// The start of the flow runs for one stiffness: the last checkpoint of a
+// trajectory (a steady flow), or the scene built and settled at the engine's
+// stable step for that stiffness.
+pf::io::Frame flow_start(const std::string& scene_path, const std::vector<std::string>& overrides,
+                         const std::string& start_run, double scale) {
+  if (!start_run.empty()) {
+    const pf::io::H5mdReader reader(start_run);
+    std::cerr << "scale " << scale << ": starting from the last checkpoint of " << start_run << "\n";
+    return reader.read_checkpoint().frame;
+  }
+  pf::io::Scene settle_scene = pf::io::read_scene(scene_path, overrides);
+  const pf::io::Frame built = pf::sim::build_chute(settle_scene);
+  double stable_dt;
+  {
+    pf::sim::Engine probe(settle_scene, built);
+    stable_dt = probe.timestep_report().stable_dt;
+  }
+  // Settle at the stable estimate rounded down to two significant digits.
+  const double magnitude = std::pow(10.0, std::floor(std::log10(stable_dt)) - 1);
+  const double settle_dt = std::floor(stable_dt / magnitude) * magnitude;
+  auto o = overrides;
+  o.push_back("run.time_step=" + exact(settle_dt));
+  settle_scene = pf::io::read_scene(scene_path, o);
+  pf::sim::Engine settler(settle_scene, built);
+  settler.set_side_walls(true);
+  const long settle_steps = std::lround(settle_scene.settle_time / settle_dt);
+  for (long s = 0; s < settle_steps; ++s) settler.step();
+  settler.start_flow();
+  std::cerr << "scale " << scale << ": settled " << settle_steps << " steps at dt " << settle_scene.time_step << "\n";
+  return settler.frame();
+}
+
+int usage() {
+  std::cerr << "usage: bench_dt_study_chute [--start RUN.h5] [--twin | --twin-only] [--scales 1,0.1,0.01] [--dt-max DT]\n"
+               "                            SCENE.ini OUT_DIR FLOW_TAU [key=value ...]\n"
+               "       bench_dt_study_chute --chart OUT_DIR\n";
+  return 2;
 }
 
 }  // namespace
@@ -167,54 +232,68 @@ int main(int argc, char** argv) {
     draw_charts(argv[2]);
     return 0;
   }
-  if (argc < 4) {
-    std::cerr << "usage: bench_dt_study_chute SCENE.ini OUT_DIR FLOW_TAU [key=value ...]\n"
-                 "       bench_dt_study_chute --chart OUT_DIR\n";
-    return 2;
+  std::string start_run;
+  bool twin = false, twin_only = false;
+  double dt_max = 0.05;
+  std::vector<double> scales = {1.0, 0.1, 0.01};
+  int k = 1;
+  for (; k < argc && std::string(argv[k]).rfind("--", 0) == 0; ++k) {
+    const std::string opt = argv[k];
+    if (opt == "--twin") {
+      twin = true;
+    } else if (opt == "--twin-only") {
+      twin = twin_only = true;
+    } else if (k + 1 < argc && opt == "--start") {
+      start_run = argv[++k];
+    } else if (k + 1 < argc && opt == "--dt-max") {
+      dt_max = std::stod(argv[++k]);
+    } else if (k + 1 < argc && opt == "--scales") {
+      scales.clear();
+      std::stringstream list(argv[++k]);
+      for (std::string v; std::getline(list, v, ',');) scales.push_back(std::stod(v));
+    } else {
+      return usage();
+    }
   }
+  if (argc - k < 3) return usage();
   omp_set_num_threads(1);  // CPU time per tau = wall time on an idle core
-  const std::filesystem::path out_dir = argv[2];
-  const double flow_tau = std::stod(argv[3]);
+  const std::string scene_path = argv[k];
+  const std::filesystem::path out_dir = argv[k + 1];
+  const double flow_tau = std::stod(argv[k + 2]);
   std::filesystem::create_directories(out_dir);
-  const std::vector<std::string> base_overrides(argv + 4, argv + argc);
-  const pf::io::Scene base = pf::io::read_scene(argv[1], base_overrides);
-  std::ofstream csv(out_dir / "dt_chute.csv");
-  csv << "stiffness_scale,youngs_modulus,dt,cpu_s_per_tau,flow_rate,flow_rate_err,n_pl,n_pl_err,status\n";
+  const std::vector<std::string> base_overrides(argv + k + 3, argv + argc);
+  const pf::io::Scene base = pf::io::read_scene(scene_path, base_overrides);
+  const bool append = std::filesystem::exists(out_dir / "dt_chute.csv");
+  std::ofstream csv(out_dir / "dt_chute.csv", std::ios::app);
+  if (!append) csv << "stiffness_scale,youngs_modulus,dt,cpu_s_per_tau,flow_rate,flow_rate_err,n_pl,n_pl_err,status\n";
 
-  for (double scale : {1.0, 0.1, 0.01}) {
+  for (const double scale : scales) {
     std::vector<std::string> overrides = base_overrides;
-    overrides.push_back("contact.youngs_modulus=" + std::to_string(base.youngs_modulus * scale));
+    overrides.push_back("contact.youngs_modulus=" + exact(base.youngs_modulus * scale));
     for (const char* pair : {"bulk-lubricant", "lubricant-bed"}) {
       overrides.push_back(std::string("cohesion.") + pair + "=" +
-                          std::to_string(base.pair[pf::io::kBulk][pf::io::kLubricant].cohesion * scale));
+                          exact(base.pair[pf::io::kBulk][pf::io::kLubricant].cohesion * scale));
     }
-    // Settle once per stiffness, at the engine's stable step estimate for it.
-    pf::io::Scene settle_scene = pf::io::read_scene(argv[1], overrides);
-    const pf::io::Frame built = pf::sim::build_chute(settle_scene);
-    double stable_dt;
-    {
-      pf::sim::Engine probe(settle_scene, built);
-      stable_dt = probe.timestep_report().stable_dt;
+    const pf::io::Frame start = flow_start(scene_path, overrides, start_run, scale);
+    // The reference step scales with the Hertz contact time, Y^(-2/5). The twin
+    // differs from it by 1e-6: its deviation is the spread between two
+    // realisations of the same physics, the floor any other step is judged by.
+    const double dt_ref = 1e-5 * std::pow(scale, -0.4);
+    std::vector<std::pair<double, std::string>> steps;
+    for (double dt = dt_ref; dt <= dt_max * (1 + 1e-9) && !twin_only; dt *= 2) {
+      steps.push_back({dt, "ok"});
+      if (twin && dt == dt_ref) steps.push_back({dt_ref * (1 + 1e-6), "twin"});
     }
-    auto o = overrides;
-    o.push_back("run.time_step=" + std::to_string(stable_dt));
-    settle_scene = pf::io::read_scene(argv[1], o);
-    pf::sim::Engine settler(settle_scene, built);
-    settler.set_side_walls(true);
-    const long settle_steps = std::lround(settle_scene.settle_time / stable_dt);
-    for (long s = 0; s < settle_steps; ++s) settler.step();
-    settler.start_flow();
-    const pf::io::Frame start = settler.frame();
-    std::cerr << "scale " << scale << ": settled " << settle_steps << " steps at dt " << stable_dt << "\n";
-
-    for (double dt = 1e-5 * std::pow(scale, -0.4); dt < 0.05; dt *= 2) {
+    if (twin_only) steps.push_back({dt_ref * (1 + 1e-6), "twin"});
+    for (const auto& [dt, label] : steps) {
       auto od = overrides;
-      od.push_back("run.time_step=" + std::to_string(dt));
-      const pf::io::Scene scene = pf::io::read_scene(argv[1], od);
+      od.push_back("run.time_step=" + exact(dt));
+      const pf::io::Scene scene = pf::io::read_scene(scene_path, od);
       const Outcome r = run_flow(scene, start, flow_tau);
       char row[320];
-      std::snprintf(row, sizeof row, "%g,%g,%g,%.4g,%.5g,%.3g,%.5g,%.3g,%s\n", scale, scene.youngs_modulus, dt,
-                    r.cpu_per_tau, r.q, r.q_err, r.n_pl, r.n_pl_err, r.unstable ? "unstable" : "ok");
+      std::snprintf(row, sizeof row, "%g,%g,%.9g,%.4g,%.5g,%.3g,%.5g,%.3g,%s\n", scale, scene.youngs_modulus,
+                    scene.time_step, r.cpu_per_tau, r.q, r.q_err, r.n_pl, r.n_pl_err,
+                    r.unstable ? "unstable" : label.c_str());
       csv << row << std::flush;
       std::cout << row << std::flush;
       if (r.unstable) break;

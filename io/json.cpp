@@ -33,6 +33,10 @@ void Json::push_back(Json v) {
   array->push_back(std::move(v));
 }
 
+bool Json::as_bool() const {
+  if (const auto* b = std::get_if<bool>(&value_)) return *b;
+  throw std::runtime_error("JSON value is not true or false");
+}
 double Json::as_number() const {
   if (const auto* d = std::get_if<double>(&value_)) return *d;
   throw std::runtime_error("JSON value is not a number");

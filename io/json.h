@@ -33,6 +33,7 @@ class Json {
   static Json array() { return Json(Array{}); }
 
   bool is_null() const { return std::holds_alternative<std::monostate>(value_); }
+  bool is_bool() const { return std::holds_alternative<bool>(value_); }
   bool is_number() const { return std::holds_alternative<double>(value_); }
   bool is_string() const { return std::holds_alternative<std::string>(value_); }
   bool is_object() const { return std::holds_alternative<Object>(value_); }
@@ -44,6 +45,7 @@ class Json {
   const Json* find(const std::string& key) const;
   void push_back(Json v);  // a null value becomes an array
 
+  bool as_bool() const;      // throws std::runtime_error unless true or false
   double as_number() const;  // throws std::runtime_error unless a number
   const std::string& as_string() const;
   const Array& as_array() const;

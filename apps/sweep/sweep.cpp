@@ -391,7 +391,8 @@ CaseResult load_result(const Case& c) {
   r.summary = io::Json::parse(read_text(summary), summary.string());
   r.case_info = io::Json::parse(read_text(info), info.string());
   const io::Json* w = r.case_info.find("window");
-  r.steady = w && w->find("steady") && w->find("steady")->dump() == "true";
+  const io::Json* steady = w ? w->find("steady") : nullptr;
+  r.steady = steady && steady->is_bool() && steady->as_bool();
   return r;
 }
 

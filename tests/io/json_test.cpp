@@ -22,6 +22,9 @@ TEST(Json, RoundTripsNestedValues) {
   EXPECT_EQ(back.find("x")->as_number(), 0.1);  // shortest round-trip digits
   EXPECT_TRUE(back.find("missing")->is_null());
   EXPECT_EQ(back.find("flags")->as_array().size(), 2u);
+  EXPECT_TRUE(back.find("flags")->as_array()[0].is_bool());
+  EXPECT_TRUE(back.find("flags")->as_array()[0].as_bool());
+  EXPECT_THROW(back.find("x")->as_bool(), std::runtime_error);
   EXPECT_EQ(back.find("nested")->find("mean")->as_number(), -2.5e-7);
   EXPECT_EQ(back.dump(), doc.dump());  // NaN was written as null, so the texts agree
 }
