@@ -68,7 +68,8 @@ struct TrajectoryInfo {
 };
 
 // A trajectory is complete when its last frame reaches the scene's duration
-// (within half an output interval: frames fall on multiples of it).
+// (within half an output interval: frames fall on multiples of it), or, with
+// run.after_steady, that long after its recorded steady-state start.
 TrajectoryInfo inspect_trajectory(const fs::path& traj, const io::Scene& scene) {
   if (!fs::exists(traj)) return {};
   std::optional<io::H5mdReader> reader;
@@ -83,7 +84,11 @@ TrajectoryInfo inspect_trajectory(const fs::path& traj, const io::Scene& scene) 
                              "use a new --out folder (or remove the case folder)");
   }
   const double last = reader->num_frames() > 0 ? reader->times().back() : 0.0;
-  if (reader->num_frames() > 0 && last >= scene.duration - 0.5 * scene.output_interval) {
+  double end = scene.duration - 0.5 * scene.output_interval;
+  if (const auto t_s = reader->steady_state_time(); t_s && scene.after_steady > 0.0) {
+    end = std::min(end, *t_s + scene.after_steady - 0.5 * scene.time_step);
+  }
+  if (reader->num_frames() > 0 && last >= end) {
     return {TrajectoryState::kComplete, last};
   }
   return {reader->has_checkpoint() ? TrajectoryState::kContinuable : TrajectoryState::kUnusable, last};

@@ -119,20 +119,23 @@ class TinySweep : public ::testing::Test {
 
 // A case whose engine recorded a steady state is reported as steady and
 // averaged from that time (a band no sampled energy leaves: steady after one
-// 0.005 tau window).
+// 0.005 tau window); with run.after_steady its run ends early, and a second
+// sweep counts it finished.
 TEST(Sweep, ASteadyCaseIsReportedSteady) {
   const auto dir = scratch("steady");
-  ASSERT_EQ(sweep(kScene + " --vary lubricant.number_ratio=0 --out " + (dir / "out").string() + kShort +
-                      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1",
-                  dir / "log.txt"),
-            0)
-      << read_text(dir / "log.txt");
+  const std::string args = kScene + " --vary lubricant.number_ratio=0 --out " + (dir / "out").string() + kShort +
+                           " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
+                           " --set run.after_steady=0.015";
+  ASSERT_EQ(sweep(args, dir / "log.txt"), 0) << read_text(dir / "log.txt");
+  ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
+  EXPECT_NE(read_text(dir / "log2.txt").find("skipped (finished"), std::string::npos) << read_text(dir / "log2.txt");
   const std::string md = read_text(dir / "out" / "report.md");
   EXPECT_EQ(md.find("**Not steady:**"), std::string::npos);
   EXPECT_NE(md.find("| yes |"), std::string::npos) << md.substr(0, 2000);
   const io::Json info = io::Json::parse(read_text(dir / "out" / kCase0 / "case.json"), "case.json");
   EXPECT_TRUE(info.find("window")->find("steady")->as_bool());
   EXPECT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "from_time"}), 0.0, 1e-9);
+  EXPECT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "to_time"}), 0.015, 1e-9) << "ended by after_steady";
 }
 
 TEST_F(TinySweep, ProducesTheReportWithAllSections) {

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <random>
+#include <vector>
 
 #include "io/h5md_reader.h"
 #include "tests/reliability/run_program.h"
@@ -61,8 +62,11 @@ TEST(KillRestart, KilledRunsReopenAndRestartToTheUninterruptedState) {
   std::mt19937 rng(std::random_device{}());
   std::uniform_real_distribution<double> jitter(-0.08, 0.08);
   int restarted = 0, attempt = 0;
-  for (const double fraction : {0.25, 0.5, 0.7, 0.9}) {
-    const double f = std::clamp(fraction + jitter(rng), 0.05, 0.97);
+  // On a loaded machine a run may be slower than the reference and every kill
+  // land in the filling: up to four more kills late in the run then.
+  const std::vector<double> fractions = {0.25, 0.5, 0.7, 0.9, 0.93, 0.95, 0.96, 0.97};
+  for (std::size_t k = 0; k < fractions.size() && (k < 4 || restarted == 0); ++k) {
+    const double f = std::clamp(fractions[k] + (k < 4 ? jitter(rng) : 0.0), 0.05, 0.97);
     const std::string path = dir.file("killed_" + std::to_string(attempt++) + ".h5");
     ProgramOptions kill;
     kill.kill_after = std::chrono::milliseconds(static_cast<long>(f * full.seconds * 1000.0));
