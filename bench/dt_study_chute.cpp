@@ -136,14 +136,22 @@ void draw_charts(const std::filesystem::path& out_dir) {
   }
   pf::viz::Chart cost{.title = "CPU time per simulated tau (one thread)", .x_label = "log10 time step (tau)",
                       .y_label = "log10 CPU seconds per tau"};
-  pf::viz::Chart dev{.title = "Deviation from the smallest step (error bars: block standard error)",
-                     .x_label = "log10 time step (tau)", .y_label = "relative deviation"};
-  for (auto it = results.rbegin(); it != results.rend(); ++it) {
-    auto runs = it->second;
+  pf::viz::Chart dev{.x_label = "log10 time step (tau)", .y_label = "relative deviation"};
+  // Every deviation is from the stiffest scale's smallest step (the paper's
+  // physics): softening and the step both show against the same reference.
+  for (auto& [scale, runs] : results) {
     std::stable_sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.dt < b.dt; });
-    const auto ref_it = std::find_if(runs.begin(), runs.end(), [](const Run& r) { return r.status == "ok"; });
-    if (ref_it == runs.end()) continue;
-    const Outcome ref = ref_it->r;
+  }
+  const auto& stiffest = results.rbegin()->second;
+  const auto ref_it = std::find_if(stiffest.begin(), stiffest.end(), [](const Run& r) { return r.status == "ok"; });
+  if (ref_it == stiffest.end()) throw std::runtime_error("dt_chute.csv: no stable run at the stiffest scale");
+  const Outcome ref = ref_it->r;
+  char ref_text[96];
+  std::snprintf(ref_text, sizeof ref_text, "Deviation from Y x %g, dt = %.3g (error bars: block standard error)",
+                results.rbegin()->first, ref_it->dt);
+  dev.title = ref_text;
+  for (auto it = results.rbegin(); it != results.rend(); ++it) {
+    const auto& runs = it->second;
     char label[64];
     std::snprintf(label, sizeof label, "Y x %g", it->first);
     pf::viz::Series c{.label = label}, dq{.label = std::string(label) + " Q_p"},
