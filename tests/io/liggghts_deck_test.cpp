@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -95,7 +96,9 @@ TEST(LiggghtsDeckText, MapsTheMaterialTable) {
   EXPECT_NE(deck.find("coefficientRestitution peratomtypepair 3 0.7 0.3 0.7 0.3 0.051 0.3 0.7 0.3 0.7"),
             std::string::npos);
   EXPECT_NE(deck.find("cohesionEnergyDensity peratomtypepair 3 0 80000 0 80000 0 80000 0 80000 0"), std::string::npos);
-  EXPECT_NE(deck.find("timestep 1e-05"), std::string::npos);
+  char timestep[64];
+  std::snprintf(timestep, sizeof timestep, "timestep %g", scene.time_step);  // the scene's step, 4e-05
+  EXPECT_NE(deck.find(timestep), std::string::npos) << timestep;
   EXPECT_NE(deck.find("boundary p p m"), std::string::npos);
 }
 

@@ -125,7 +125,7 @@ TEST(SceneRejects, PairTableMissingAPair) {
 }
 
 TEST(SceneRejects, WrongType) {
-  const std::string text = seed_with("^time_step = 1e-5$", "time_step = fast");
+  const std::string text = seed_with("^time_step = 4e-5$", "time_step = fast");
   const SceneError e = expect_error(text);
   EXPECT_EQ(e.key(), "run.time_step");
   EXPECT_EQ(e.line(), line_of(text, "time_step = fast"));
@@ -160,8 +160,8 @@ INSTANTIATE_TEST_SUITE_P(
                       InvalidValue{"^lubricant-lubricant = 0.051$", "lubricant-lubricant = 0",
                                    "restitution.lubricant-lubricant"},
                       InvalidValue{"^bulk-bed = 0.2$", "bulk-bed = -0.1", "friction.bulk-bed"},
-                      InvalidValue{"^time_step = 1e-5$", "time_step = 0", "run.time_step"},
-                      InvalidValue{"^time_step = 1e-5$", "time_step = -1e-5", "run.time_step"},
+                      InvalidValue{"^time_step = 4e-5$", "time_step = 0", "run.time_step"},
+                      InvalidValue{"^time_step = 4e-5$", "time_step = -1e-5", "run.time_step"},
                       InvalidValue{"^polydispersity = 0.15$", "polydispersity = 1.5", "bulk.polydispersity"},
                       InvalidValue{"^inclination = 24$", "inclination = 95", "box.inclination"},
                       InvalidValue{"^length_x = 5$", "length_x = 5.5", "box.length_x"},
