@@ -28,13 +28,14 @@ struct Series {
 };
 
 struct Chart {
-  std::string title;
-  std::string x_label;  // with units, e.g. "z (d_p)"
-  std::string y_label;
-  std::string y2_label;  // right axis, used when a series has Axis::kRight
-  std::vector<Series> series;
+  // Every member has a default, so designated initializers may name any subset.
+  std::string title{};
+  std::string x_label{};  // with units, e.g. "z (d_p)"
+  std::string y_label{};
+  std::string y2_label{};  // right axis, used when a series has Axis::kRight
+  std::vector<Series> series{};
   // Fixed axis ranges; unset = fitted to the data (and error bars).
-  std::optional<std::array<double, 2>> x_range, y_range, y2_range;
+  std::optional<std::array<double, 2>> x_range{}, y_range{}, y2_range{};
   bool legend = true;
 };
 
