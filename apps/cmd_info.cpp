@@ -77,7 +77,6 @@ int cmd_info(const Args& args) {
   opts.add_options()("help,h", "this help")("trajectory", po::value(&path), "H5MD trajectory");
   const auto parsed = parse_options(args, opts, "trajectory", 1, "Prints species, particle counts, frames, time span, output interval,\nsteady state, checkpoint and the resolved scene of a trajectory.\n");
   if (!parsed) return 0;
-  const po::variables_map& vm = *parsed;
   if (path.empty()) throw std::runtime_error("expected a trajectory: powderflow info RUN.h5");
 
   const io::H5mdReader r(path);

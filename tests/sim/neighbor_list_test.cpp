@@ -97,7 +97,9 @@ TEST(NeighborList, OrientsPairsAndSortsIncidenceByRank) {
   for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i) {
     for (auto q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
       EXPECT_LT(p.rank[list.first[q]], p.rank[list.second[q]]);
-      if (q > list.offsets[i]) EXPECT_LT(p.rank[list.second[q - 1]], p.rank[list.second[q]]);
+      if (q > list.offsets[i]) {
+        EXPECT_LT(p.rank[list.second[q - 1]], p.rank[list.second[q]]);
+      }
     }
   }
   for (std::size_t k = 0; k < p.size(); ++k) {
@@ -106,7 +108,9 @@ TEST(NeighborList, OrientsPairsAndSortsIncidenceByRank) {
       const auto code = list.incident[e], q = code >> 1;
       const auto partner = (code & 1u) ? list.first[q] : list.second[q];
       ASSERT_EQ((code & 1u) ? list.second[q] : list.first[q], k);
-      if (e > list.incident_offsets[k]) EXPECT_LT(previous, p.rank[partner]);
+      if (e > list.incident_offsets[k]) {
+        EXPECT_LT(previous, p.rank[partner]);
+      }
       previous = p.rank[partner];
     }
   }
