@@ -4,6 +4,8 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "sim/permutation.h"
+
 namespace powderflow::sim {
 namespace {
 
@@ -97,16 +99,9 @@ void sort_by_ids(io::ContactHistory& history) {
   std::sort(order.begin(), order.end(), [&history](std::size_t a, std::size_t b) {
     return std::pair(history.id_i[a], history.id_j[a]) < std::pair(history.id_i[b], history.id_j[b]);
   });
-  auto permute = [&order](auto& v) {
-    auto sorted = v;
-    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = v[order[k]];
-    v.swap(sorted);
-  };
-  permute(history.id_i);
-  permute(history.id_j);
-  permute(history.sx);
-  permute(history.sy);
-  permute(history.sz);
+  apply_order(history.id_i, order);
+  apply_order(history.id_j, order);
+  for (auto* v : {&history.sx, &history.sy, &history.sz}) apply_order(*v, order);
 }
 
 }  // namespace powderflow::sim

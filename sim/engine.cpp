@@ -7,8 +7,10 @@
 #include <numbers>
 #include <sstream>
 #include <type_traits>
+#include <utility>
 
 #include "sim/collision.h"
+#include "sim/permutation.h"
 #include "sim/space_filling_curve.h"
 #include "sim/state_text.h"
 
@@ -216,23 +218,16 @@ void Engine::set_storage_reordering(bool on) {
 }
 
 void Engine::permute_storage(const std::vector<std::uint32_t> &order) {
-  auto permute = [&order](auto &v) {
-    auto sorted = v;
-    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = v[order[k]];
-    v.swap(sorted);
-  };
-  permute(p_.id);
-  permute(p_.species);
-  permute(p_.rank);
+  apply_order(p_.id, order);
+  apply_order(p_.species, order);
+  apply_order(p_.rank, order);
   for (auto *v : {&p_.radius, &p_.inv_radius, &p_.mass, &p_.inv_mass, &p_.inv_inertia, &p_.x, &p_.y, &p_.z,
                   &p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty,
                   &p_.tz}) {
-    permute(*v);
+    apply_order(*v, order);
   }
   for (PairShear *s : {&wall_shear_, &side_shear_lo_, &side_shear_hi_}) {
-    permute(s->sx);
-    permute(s->sy);
-    permute(s->sz);
+    for (auto *v : {&s->sx, &s->sy, &s->sz}) apply_order(*v, order);
   }
   for (std::size_t i = 0; i < p_.size(); ++i) storage_of_[p_.rank[i]] = static_cast<std::uint32_t>(i);
 }
@@ -671,17 +666,11 @@ io::Frame Engine::frame() const {
   };
   a.id = in_rank_order(p_.id);
   a.species = in_rank_order(p_.species);
-  a.radius = in_rank_order(p_.radius);
-  a.mass = in_rank_order(p_.mass);
-  a.x = in_rank_order(p_.x);
-  a.y = in_rank_order(p_.y);
-  a.z = in_rank_order(p_.z);
-  a.vx = in_rank_order(p_.vx);
-  a.vy = in_rank_order(p_.vy);
-  a.vz = in_rank_order(p_.vz);
-  a.wx = in_rank_order(p_.wx);
-  a.wy = in_rank_order(p_.wy);
-  a.wz = in_rank_order(p_.wz);
+  for (const auto &[out, in] : {std::pair{&a.radius, &p_.radius}, {&a.mass, &p_.mass}, {&a.x, &p_.x}, {&a.y, &p_.y},
+                                {&a.z, &p_.z}, {&a.vx, &p_.vx}, {&a.vy, &p_.vy}, {&a.vz, &p_.vz}, {&a.wx, &p_.wx},
+                                {&a.wy, &p_.wy}, {&a.wz, &p_.wz}}) {
+    *out = in_rank_order(*in);
+  }
   return f;
 }
 
