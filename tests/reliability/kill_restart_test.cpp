@@ -76,6 +76,17 @@ TEST(KillRestart, KilledRunsReopenAndRestartToTheUninterruptedState) {
     if (killed.exit_code == 0) continue;  // finished before the kill (machine was fast)
     ASSERT_EQ(killed.signal, SIGKILL) << killed.output;
     if (!std::filesystem::exists(path)) continue;  // killed before the file was created
+    const std::vector<std::string> restart_args{"run", "--restart", path, "--threads", "1", "--quiet"};
+    try {
+      const io::H5mdReader probe(path);
+    } catch (const std::exception&) {
+      // Killed while the file was being created, before its first flush: no
+      // frame was promised, and a restart must name the file and fail.
+      const ProgramResult cont = run_program(restart_args);
+      EXPECT_NE(cont.exit_code, 0) << cont.output;
+      EXPECT_NE(cont.output.find(path), std::string::npos) << cont.output;
+      continue;
+    }
 
     std::size_t frames_before = 0;
     bool has_checkpoint = false;
@@ -90,7 +101,6 @@ TEST(KillRestart, KilledRunsReopenAndRestartToTheUninterruptedState) {
         EXPECT_TRUE(same_state(frame, ref_frames.at(frame.step)));
       }
     }
-    const std::vector<std::string> restart_args{"run", "--restart", path, "--threads", "1", "--quiet"};
     const ProgramResult cont = run_program(restart_args);
     if (!has_checkpoint) {
       // Killed while filling: nothing to continue from, and it must say so.
