@@ -16,3 +16,8 @@ add_library(powderflow_sim STATIC
 add_library(powderflow::sim ALIAS powderflow_sim)
 target_link_libraries(powderflow_sim
   PUBLIC powderflow::io Eigen3::Eigen OpenMP::OpenMP_CXX)
+# Lets GCC turn the contact law's selects and square roots into SIMD code
+# (with trapping math on, it keeps every select a branch; with errno, every
+# sqrt a possible libm call). Neither changes a computed value: no FP
+# exception is ever trapped here and errno is never read.
+target_compile_options(powderflow_sim PRIVATE -fno-trapping-math -fno-math-errno)

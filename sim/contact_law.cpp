@@ -123,7 +123,7 @@ PairLaw make_pair_law(const io::Scene& scene, int a, int b) {
   law.restitution = mat.restitution;
   law.friction = mat.friction;
   law.cohesion = mat.cohesion;
-  law.tangential_reduce = scene.tangential_reduce;
+  law.cap_cohesion = scene.tangential_reduce ? 1.0 : 0.0;
   law.reference_velocity = scene.reference_velocity;
 
   if (law.normal == io::NormalModel::kHertzStiffness) {

@@ -33,7 +33,9 @@ struct PairLaw {
   double damping_scale = 1;  // multiplier on the closed-form normal damping (calibration)
   double friction = 0.0;
   double cohesion = 0.0;  // SJKR energy density; 0 disables cohesion
-  bool tangential_reduce = false;
+  // 1 with tangential_reduce (cohesion lowers the Coulomb limit), else 0; a
+  // number, not a bool: the SIMD pair loop gathers it per lane.
+  double cap_cohesion = 0.0;
   double restitution = 1.0;         // target normal restitution e of the pair
   double reference_velocity = 1.0;  // sqrt(g d_p): where hertz-stiffness damping is fitted
   // hertz-stiffness only: damping constants of the paper's eq. (1), 1/(tau d_p^{1/2})
@@ -59,65 +61,73 @@ struct ContactOutput {
   double f_normal = 0.0;             // signed normal magnitude along n (repulsive > 0), cohesion included
 };
 
-// The per-contact hot path is inlined into the engine's pair loop (a call per
-// contact costs as much as the formulas).
-#if defined(__GNUC__)
-#define POWDERFLOW_HOT_INLINE inline __attribute__((always_inline))
-#else
-#define POWDERFLOW_HOT_INLINE inline
-#endif
-
 // One contact with the models fixed at compile time and the effective radius
 // R* and mass m* given (the engine forms them from stored inverse radii and
 // masses: 1/(1/r_i + 1/r_j), 1/(1/m_i + 1/m_j), the same values as below).
-// Requires in.overlap > 0. The contact ends when the overlap returns to 0 (the
+// Requires overlap > 0. The contact ends when the overlap returns to 0 (the
 // engine then drops the history); F_n is not clamped, so it may turn slightly
 // attractive (damping) just before that, as LIGGGHTS with limitForce off.
+// In components and without branches: the engine's pair loop evaluates it in
+// SIMD lanes. n: unit normal from j to i; v: v_rel; s: the shear history xi,
+// updated; writes the force on i to f and its tangential part to f_t;
+// returns the signed normal magnitude (repulsive > 0, cohesion included).
 template <io::NormalModel kNormal, io::TangentialModel kTangential>
-POWDERFLOW_HOT_INLINE ContactOutput evaluate_contact_reduced(const PairLaw& law, const ContactInput& in,
-                                                             double r_eff, double m_eff, Vec3& shear,
-                                                             double dt) {
+POWDERFLOW_HOT_INLINE double contact_forces(const PairLaw& law, double overlap, double r_i, double r_j,
+                                            double r_eff, double m_eff, double nx, double ny, double nz,
+                                            double vx, double vy, double vz, double& sx, double& sy,
+                                            double& sz, double dt, double& fx, double& fy, double& fz,
+                                            double& ftx, double& fty, double& ftz) {
   contact::SpringDashpot c;
   if constexpr (kNormal == io::NormalModel::kHertz) {
     c = contact::hertz_coefficients({law.y_eff, law.g_eff, law.beta, law.damping_scale}, r_eff, m_eff,
-                                    in.overlap);
+                                    overlap);
   } else {
     c = contact::hertz_stiffness_coefficients(
         {(4.0 / 3.0) * law.y_eff, 8.0 * law.g_eff, law.gamma_n_stiffness, law.gamma_t_stiffness,
          law.damping_scale},
-        r_eff, m_eff, in.overlap);
+        r_eff, m_eff, overlap);
   }
-  const double v_n = in.v_rel.dot(in.n);
-  const Vec3 v_t = in.v_rel - v_n * in.n;
-  const double f_elastic_damped = c.k_n * in.overlap - c.gamma_n * v_n;
+  const double v_n = vx * nx + vy * ny + vz * nz;
+  const double ux = vx - v_n * nx, uy = vy - v_n * ny, uz = vz - v_n * nz;  // v_t
+  const double f_elastic_damped = c.k_n * overlap - c.gamma_n * v_n;
 
-  double f_cohesion = 0.0;
-  if (law.cohesion > 0.0) {
-    const double area = law.cohesion_model == io::CohesionModel::kSjkr
-                            ? contact::sjkr_area(in.overlap, in.r_i, in.r_j)
-                            : contact::sjkr2_area(in.overlap, in.r_i, in.r_j);
-    f_cohesion = law.cohesion * area;
-  }
+  const double area = law.cohesion_model == io::CohesionModel::kSjkr
+                          ? contact::sjkr_area(overlap, r_i, r_j)
+                          : contact::sjkr2_area(overlap, r_i, r_j, r_eff);
+  const double f_cohesion = law.cohesion > 0.0 ? law.cohesion * area : 0.0;
   // Coulomb limit from |F_n| with damping, without cohesion unless tangential_reduce
-  // (LIGGGHTS: Ft_friction = xmu * fabs(Fn)).
-  const double f_cap =
-      law.friction * std::abs(law.tangential_reduce ? f_elastic_damped - f_cohesion : f_elastic_damped);
+  // (LIGGGHTS: Ft_friction = xmu * fabs(Fn)); x - 0 y is x exactly.
+  const double f_cap = law.friction * std::abs(f_elastic_damped - law.cap_cohesion * f_cohesion);
 
-  ContactOutput out;
   if constexpr (kTangential == io::TangentialModel::kLiggghts) {
-    out.f_tangential = contact::tangential_liggghts(shear, in.n, v_t, c.k_t, c.gamma_t, f_cap, dt);
+    contact::tangential_liggghts(sx, sy, sz, nx, ny, nz, ux, uy, uz, c.k_t, c.gamma_t, f_cap, dt, ftx, fty,
+                                 ftz);
   } else {
-    out.f_tangential = contact::tangential_lammps(shear, in.n, v_t, c.k_t, c.gamma_t, f_cap, dt);
+    contact::tangential_lammps(sx, sy, sz, nx, ny, nz, ux, uy, uz, c.k_t, c.gamma_t, f_cap, dt, ftx, fty,
+                               ftz);
   }
-  out.f_normal = f_elastic_damped - f_cohesion;
-  out.force = out.f_normal * in.n + out.f_tangential;
+  const double f_normal = f_elastic_damped - f_cohesion;
+  fx = f_normal * nx + ftx;
+  fy = f_normal * ny + fty;
+  fz = f_normal * nz + ftz;
+  return f_normal;
+}
+
+// The same on Eigen vectors, from a ContactInput.
+template <io::NormalModel kNormal, io::TangentialModel kTangential>
+inline ContactOutput evaluate_contact_reduced(const PairLaw& law, const ContactInput& in, double r_eff,
+                                              double m_eff, Vec3& shear, double dt) {
+  ContactOutput out;
+  out.f_normal = contact_forces<kNormal, kTangential>(
+      law, in.overlap, in.r_i, in.r_j, r_eff, m_eff, in.n.x(), in.n.y(), in.n.z(), in.v_rel.x(), in.v_rel.y(),
+      in.v_rel.z(), shear[0], shear[1], shear[2], dt, out.force[0], out.force[1], out.force[2],
+      out.f_tangential[0], out.f_tangential[1], out.f_tangential[2]);
   return out;
 }
 
 // One contact with the models fixed at compile time. Requires in.overlap > 0.
 template <io::NormalModel kNormal, io::TangentialModel kTangential>
-POWDERFLOW_HOT_INLINE ContactOutput evaluate_contact_as(const PairLaw& law, const ContactInput& in,
-                                                        Vec3& shear, double dt) {
+inline ContactOutput evaluate_contact_as(const PairLaw& law, const ContactInput& in, Vec3& shear, double dt) {
   // 1/(1/a + 1/b) keeps R* = r_i and m* = m_i for a partner at +inf.
   const double r_eff = 1.0 / (1.0 / in.r_i + 1.0 / in.r_j);
   const double m_eff = 1.0 / (1.0 / in.m_i + 1.0 / in.m_j);

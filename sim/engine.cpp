@@ -23,7 +23,7 @@ constexpr int kUnknownPartner = -1;  // fail(): no partner (NaN, energy)
 
 // Keeps a periodic coordinate in [lo, lo + length), as selects (the drift loop
 // vectorises): above: c - length; below: c + length, or lo when -tiny + length
-// rounds to the upper end.
+// rounds to the upper end. lo = -inf, length = +inf (an open axis): c.
 inline double wrapped(double c, double lo, double length) {
   const double hi = lo + length;
   const double up = c + length;
@@ -31,7 +31,7 @@ inline double wrapped(double c, double lo, double length) {
   return c >= hi ? c - length : (c < lo ? below : c);
 }
 
-// Minimum image as selects (vectorisable twin of sim::minimum_image).
+// Minimum image as selects (vectorisable twin of sim::minimum_image); length = +inf: d.
 inline double nearest_image(double d, double length) {
   const double half = 0.5 * length;
   return d > half ? d - length : (d < -half ? d + length : d);
@@ -221,9 +221,9 @@ void Engine::permute_storage(const std::vector<std::uint32_t> &order) {
   apply_order(p_.id, order);
   apply_order(p_.species, order);
   apply_order(p_.rank, order);
-  for (auto *v : {&p_.radius, &p_.inv_radius, &p_.mass, &p_.inv_mass, &p_.inv_inertia, &p_.x, &p_.y, &p_.z,
-                  &p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty,
-                  &p_.tz}) {
+  for (auto *v : {&p_.radius, &p_.inv_radius, &p_.mass, &p_.inv_mass, &p_.inv_inertia, &p_.x,  &p_.y,
+                  &p_.z,      &p_.vx,         &p_.vy,   &p_.vz,       &p_.wx,          &p_.wy, &p_.wz,
+                  &p_.fx,     &p_.fy,         &p_.fz,   &p_.tx,       &p_.ty,          &p_.tz}) {
     apply_order(*v, order);
   }
   for (PairShear *s : {&wall_shear_, &side_shear_lo_, &side_shear_hi_}) {
@@ -235,9 +235,12 @@ void Engine::permute_storage(const std::vector<std::uint32_t> &order) {
 void Engine::step() {
   const auto n = static_cast<std::ptrdiff_t>(p_.size());
   const double h = 0.5 * dt_, dt = dt_;
-  const bool px = box_.periodic[0], py = box_.periodic[1], pz = box_.periodic[2];
-  const double lox = box_.lo[0], loy = box_.lo[1], loz = box_.lo[2];
-  const double lx = box_.length(0), ly = box_.length(1), lz = box_.length(2);
+  // An open axis as lo = -inf, length = +inf: wrapped() and nearest_image()
+  // then return their argument unchanged, so the loop needs no per-axis
+  // branch (with one, GCC unswitches it and the version that runs is scalar).
+  const double lox = box_.periodic[0] ? box_.lo[0] : -kInf, lx = box_.periodic[0] ? box_.length(0) : kInf;
+  const double loy = box_.periodic[1] ? box_.lo[1] : -kInf, ly = box_.periodic[1] ? box_.length(1) : kInf;
+  const double loz = box_.periodic[2] ? box_.lo[2] : -kInf, lz = box_.periodic[2] ? box_.length(2) : kInf;
   const double limit = 0.25 * skin_ * skin_;
   // Fixed particles have 1/m = 1/I = 0, v = F = 0: the same arithmetic leaves
   // them exactly where they are, so the loop has no branch and vectorises.
@@ -250,8 +253,12 @@ void Engine::step() {
   double *__restrict wx = p_.wx.data(), *__restrict wy = p_.wy.data(), *__restrict wz = p_.wz.data();
   const double *__restrict x0 = trigger_.x0(), *__restrict y0 = trigger_.y0(), *__restrict z0 = trigger_.z0();
   // Half kick, drift and the rebuild test in one pass (one fork/join fewer).
-  int moved_beyond_skin = 0;
-#pragma omp parallel for simd schedule(static) reduction(max : moved_beyond_skin) if (n >= kParallelMinimum)
+  // `if (parallel: ...)`: a bare `if` would also turn off the simd part below
+  // the threshold (OpenMP 5), and small scenes would run the scalar loop.
+  double max_moved2 = 0.0;
+#pragma omp parallel for simd schedule(static) reduction(max                        \
+                                                         : max_moved2) if (parallel \
+                                                                           : n >= kParallelMinimum)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double a = h * im[i], b = h * ii[i];
     vx[i] += a * fx[i];
@@ -260,20 +267,17 @@ void Engine::step() {
     wx[i] += b * tx[i];
     wy[i] += b * ty[i];
     wz[i] += b * tz[i];
-    double cx = x[i] + dt * vx[i], cy = y[i] + dt * vy[i], cz = z[i] + dt * vz[i];
-    if (px) cx = wrapped(cx, lox, lx);
-    if (py) cy = wrapped(cy, loy, ly);
-    if (pz) cz = wrapped(cz, loz, lz);
+    const double cx = wrapped(x[i] + dt * vx[i], lox, lx);
+    const double cy = wrapped(y[i] + dt * vy[i], loy, ly);
+    const double cz = wrapped(z[i] + dt * vz[i], loz, lz);
     x[i] = cx;
     y[i] = cy;
     z[i] = cz;
-    double dx = cx - x0[i], dy = cy - y0[i], dz = cz - z0[i];
-    if (px) dx = nearest_image(dx, lx);
-    if (py) dy = nearest_image(dy, ly);
-    if (pz) dz = nearest_image(dz, lz);
-    moved_beyond_skin = std::max(moved_beyond_skin, static_cast<int>(dx * dx + dy * dy + dz * dz > limit));
+    const double dx = nearest_image(cx - x0[i], lx), dy = nearest_image(cy - y0[i], ly),
+                 dz = nearest_image(cz - z0[i], lz);
+    max_moved2 = std::max(max_moved2, dx * dx + dy * dy + dz * dz);
   }
-  if (rebuild_pending_ || moved_beyond_skin) {
+  if (rebuild_pending_ || max_moved2 > limit) {
     rebuild();
     rebuild_pending_ = false;
   }
@@ -283,14 +287,41 @@ void Engine::step() {
   if (step_ % scene_.check_every == 0) check_state();
 }
 
+namespace {
+
+// The touching pairs of one block of the pair list, copied into contiguous
+// arrays (lanes) so that the contact law runs over them as one SIMD loop;
+// listed pairs not touching never reach it. 64 pairs: 14 KB, stays in L1
+// (measured: 256, 55 KB, writes past L1 and is 10-30 % slower; 32 and 128 no faster).
+constexpr std::ptrdiff_t kPairBlock = 64;
+struct ContactLanes {
+  alignas(64) double dx[kPairBlock], dy[kPairBlock], dz[kPairBlock], r2[kPairBlock];
+  alignas(64) double r_i[kPairBlock], r_j[kPairBlock], inv_r[kPairBlock], inv_m[kPairBlock];
+  alignas(64) double inv_r_min[kPairBlock];
+  alignas(64) double vx[kPairBlock], vy[kPairBlock], vz[kPairBlock];  // v_i - v_j
+  alignas(64) double wx[kPairBlock], wy[kPairBlock], wz[kPairBlock];  // r_i w_i + r_j w_j
+  alignas(64) double sx[kPairBlock], sy[kPairBlock], sz[kPairBlock];  // shear history, in and out
+  alignas(64) double fx[kPairBlock], fy[kPairBlock], fz[kPairBlock];  // force on first
+  alignas(64) double cx[kPairBlock], cy[kPairBlock], cz[kPairBlock];  // n x F_t
+  alignas(64) std::uint32_t pair[kPairBlock], law[kPairBlock];
+};
+
+}  // namespace
+
 // Called by every thread of compute_forces' parallel region (or serially):
 // the loop is an orphaned `omp for`; `worst` is the calling thread's own.
+// Per block of the list: (1) the distance test, zeros for pairs apart, and
+// the touching pairs packed into lanes; (2) the contact law over the lanes
+// (SIMD); (3) results back to the pairs' slots. A pair's arithmetic does not
+// depend on its block, its lane or the thread: trajectories stay independent
+// of the thread count and of the storage order.
 template <io::NormalModel kNormal, io::TangentialModel kTangential>
 void Engine::pair_pass(double &worst) {
   const auto num_pairs = static_cast<std::ptrdiff_t>(list_.num_pairs());
   const double lx = box_.length(0), ly = box_.length(1), lz = box_.length(2);
   const bool px = box_.periodic[0], py = box_.periodic[1], pz = box_.periodic[2];
   const bool cut_x = side_walls_;
+  const double lx_image = px ? lx : kInf, ly_image = py ? ly : kInf, lz_image = pz ? lz : kInf;
   // Raw pointers: the stores below (the uint8 flags in particular) would
   // otherwise make the compiler reload every vector's data pointer per pair.
   const std::uint32_t *__restrict first = list_.first.data(), *__restrict second = list_.second.data();
@@ -305,64 +336,97 @@ void Engine::pair_pass(double &worst) {
   double *__restrict ffx = pfx_.data(), *__restrict ffy = pfy_.data(), *__restrict ffz = pfz_.data();
   double *__restrict fcx = pcx_.data(), *__restrict fcy = pcy_.data(), *__restrict fcz = pcz_.data();
   std::uint8_t *__restrict touching = touching_.data();
-  const auto &laws = laws_;
+  const PairLaw *__restrict laws = &laws_[0][0];
   const double dt = dt_;
+  ContactLanes lanes;
+  const std::ptrdiff_t num_blocks = (num_pairs + kPairBlock - 1) / kPairBlock;
 #pragma omp for schedule(static)
-  for (std::ptrdiff_t q = 0; q < num_pairs; ++q) {
-    const std::uint32_t i = first[q], j = second[q];
-    double dx = x[i] - x[j];
-    const double rs = rad[i] + rad[j];
-    bool contact = !(cut_x && std::abs(dx) > 0.5 * lx);
-    double dy = 0.0, dz = 0.0, r2 = 0.0;
-    if (contact) {
-      dx = minimum_image(dx, lx, px);
-      dy = minimum_image(y[i] - y[j], ly, py);
-      dz = minimum_image(z[i] - z[j], lz, pz);
-      r2 = dx * dx + dy * dy + dz * dz;
-      contact = r2 < rs * rs;
+  for (std::ptrdiff_t b = 0; b < num_blocks; ++b) {
+    const std::ptrdiff_t q_end = std::min(num_pairs, (b + 1) * kPairBlock);
+    int m = 0;
+    for (std::ptrdiff_t q = b * kPairBlock; q < q_end; ++q) {
+      const std::uint32_t i = first[q], j = second[q];
+      const double dx_raw = x[i] - x[j];
+      const double dx = nearest_image(dx_raw, lx_image), dy = nearest_image(y[i] - y[j], ly_image),
+                   dz = nearest_image(z[i] - z[j], lz_image);
+      const double ri = rad[i], rj = rad[j], rs = ri + rj;
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      // During filling the side walls cut the x period: no pair across it.
+      if (r2 >= rs * rs || (cut_x && std::abs(dx_raw) > 0.5 * lx)) {
+        // Zero force slots: the gather adds every listed pair without a branch.
+        // (Measured: storing every pair to a lane and advancing only on contact,
+        // branch-free, is 15-20 % slower than this branch.)
+        touching[q] = 0;
+        sx[q] = sy[q] = sz[q] = 0.0;
+        ffx[q] = ffy[q] = ffz[q] = fcx[q] = fcy[q] = fcz[q] = 0.0;
+        continue;
+      }
+      lanes.dx[m] = dx;
+      lanes.dy[m] = dy;
+      lanes.dz[m] = dz;
+      lanes.r2[m] = r2;
+      lanes.r_i[m] = ri;
+      lanes.r_j[m] = rj;
+      // R* and m* from the stored inverses: the same values as 1/(1/r_i + 1/r_j)
+      // and 1/(1/m_i + 1/m_j) (1/m = 0 for a fixed partner), two divisions fewer.
+      lanes.inv_r[m] = inv_rad[i] + inv_rad[j];
+      lanes.inv_r_min[m] = std::max(inv_rad[i], inv_rad[j]);  // 1 / min(r_i, r_j)
+      lanes.inv_m[m] = inv_m[i] + inv_m[j];
+      lanes.vx[m] = vx[i] - vx[j];
+      lanes.vy[m] = vy[i] - vy[j];
+      lanes.vz[m] = vz[i] - vz[j];
+      lanes.wx[m] = ri * wx[i] + rj * wx[j];
+      lanes.wy[m] = ri * wy[i] + rj * wy[j];
+      lanes.wz[m] = ri * wz[i] + rj * wz[j];
+      lanes.sx[m] = sx[q];
+      lanes.sy[m] = sy[q];
+      lanes.sz[m] = sz[q];
+      lanes.law[m] = static_cast<std::uint32_t>(species[i] * io::kNumSpecies + species[j]);
+      lanes.pair[m] = static_cast<std::uint32_t>(q);
+      ++m;
     }
-    if (!contact) {
-      // Zero force slots: the gather adds every listed pair without a branch.
-      touching[q] = 0;
-      sx[q] = sy[q] = sz[q] = 0.0;
-      ffx[q] = ffy[q] = ffz[q] = fcx[q] = fcy[q] = fcz[q] = 0.0;
-      continue;
+    double block_worst = 0.0;
+#pragma omp simd reduction(max : block_worst)
+    for (int k = 0; k < m; ++k) {
+      const double dist = std::sqrt(lanes.r2[k]);
+      const double inv_dist = 1.0 / dist;
+      const double r_i = lanes.r_i[k], r_j = lanes.r_j[k], overlap = r_i + r_j - dist;
+      const double nx = lanes.dx[k] * inv_dist, ny = lanes.dy[k] * inv_dist, nz = lanes.dz[k] * inv_dist;
+      // v_rel = (v_i - v_j) - (r_i w_i + r_j w_j) x n
+      const double sx_ = lanes.wx[k], sy_ = lanes.wy[k], sz_ = lanes.wz[k];
+      const double v_x = lanes.vx[k] - (sy_ * nz - sz_ * ny);
+      const double v_y = lanes.vy[k] - (sz_ * nx - sx_ * nz);
+      const double v_z = lanes.vz[k] - (sx_ * ny - sy_ * nx);
+      double ftx, fty, ftz;
+      contact_forces<kNormal, kTangential>(laws[lanes.law[k]], overlap, r_i, r_j, 1.0 / lanes.inv_r[k],
+                                           1.0 / lanes.inv_m[k], nx, ny, nz, v_x, v_y, v_z, lanes.sx[k],
+                                           lanes.sy[k], lanes.sz[k], dt, lanes.fx[k], lanes.fy[k],
+                                           lanes.fz[k], ftx, fty, ftz);
+      lanes.cx[k] = ny * ftz - nz * fty;  // n x F_t
+      lanes.cy[k] = nz * ftx - nx * ftz;
+      lanes.cz[k] = nx * fty - ny * ftx;
+      block_worst = std::max(block_worst, overlap * lanes.inv_r_min[k]);
     }
-    const double dist = std::sqrt(r2);
-    const double inv_dist = 1.0 / dist;
-    ContactInput in;
-    in.overlap = rs - dist;
-    in.distance = dist;
-    in.r_i = rad[i];
-    in.r_j = rad[j];
-    in.n = Vec3(dx * inv_dist, dy * inv_dist, dz * inv_dist);
-    const Vec3 spin = in.r_i * Vec3(wx[i], wy[i], wz[i]) + in.r_j * Vec3(wx[j], wy[j], wz[j]);
-    in.v_rel = Vec3(vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]) - spin.cross(in.n);
-    // R* and m* from the stored inverses: the same values as 1/(1/r_i + 1/r_j)
-    // and 1/(1/m_i + 1/m_j) (1/m = 0 for a fixed partner), two divisions fewer.
-    const double r_eff = 1.0 / (inv_rad[i] + inv_rad[j]);
-    const double m_eff = 1.0 / (inv_m[i] + inv_m[j]);
-    Vec3 xi(sx[q], sy[q], sz[q]);
-    const ContactOutput out = evaluate_contact_reduced<kNormal, kTangential>(laws[species[i]][species[j]], in,
-                                                                             r_eff, m_eff, xi, dt);
-    sx[q] = xi.x();
-    sy[q] = xi.y();
-    sz[q] = xi.z();
-    const Vec3 c = in.n.cross(out.f_tangential);
-    ffx[q] = out.force.x();
-    ffy[q] = out.force.y();
-    ffz[q] = out.force.z();
-    fcx[q] = c.x();
-    fcy[q] = c.y();
-    fcz[q] = c.z();
-    touching[q] = 1;
-    worst = std::max(worst, in.overlap / std::min(in.r_i, in.r_j));
+    for (int k = 0; k < m; ++k) {
+      const std::uint32_t q = lanes.pair[k];
+      sx[q] = lanes.sx[k];
+      sy[q] = lanes.sy[k];
+      sz[q] = lanes.sz[k];
+      ffx[q] = lanes.fx[k];
+      ffy[q] = lanes.fy[k];
+      ffz[q] = lanes.fz[k];
+      fcx[q] = lanes.cx[k];
+      fcy[q] = lanes.cy[k];
+      fcz[q] = lanes.cz[k];
+      touching[q] = 1;
+    }
+    worst = std::max(worst, block_worst);
   }
 }
 
-void Engine::wall_contact(const PairLaw &law, std::size_t i, int axis, double sign, double gap, PairShear &shear,
-                          std::size_t slot, double &fx, double &fy, double &fz, double &tx, double &ty,
-                          double &tz, double &worst) const {
+void Engine::wall_contact(const PairLaw &law, std::size_t i, int axis, double sign, double gap,
+                          PairShear &shear, std::size_t slot, double &fx, double &fy, double &fz, double &tx,
+                          double &ty, double &tz, double &worst) const {
   const double r = p_.radius[i];
   if (gap >= r) {
     shear.sx[slot] = shear.sy[slot] = shear.sz[slot] = 0.0;
@@ -463,14 +527,17 @@ void Engine::compute_forces(bool second_half_kick) {
       const auto i = static_cast<std::size_t>(k);
       if (backing) {
         if (pz[k] < r) {
-          wall_contact(laws_[p_.species[i]][io::kBed], i, 2, 1.0, pz[k], wall_shear_, i, fx, fy, fz, tx, ty, tz, worst);
+          wall_contact(laws_[p_.species[i]][io::kBed], i, 2, 1.0, pz[k], wall_shear_, i, fx, fy, fz, tx, ty,
+                       tz, worst);
         } else {
           wsx[k] = wsy[k] = wsz[k] = 0.0;
         }
       }
       if (sides) {
-        wall_contact(side_wall_laws_[p_.species[i]], i, 0, 1.0, px[k] - lox, side_shear_lo_, i, fx, fy, fz, tx, ty, tz, worst);
-        wall_contact(side_wall_laws_[p_.species[i]], i, 0, -1.0, lox + lx - px[k], side_shear_hi_, i, fx, fy, fz, tx, ty, tz, worst);
+        wall_contact(side_wall_laws_[p_.species[i]], i, 0, 1.0, px[k] - lox, side_shear_lo_, i, fx, fy, fz,
+                     tx, ty, tz, worst);
+        wall_contact(side_wall_laws_[p_.species[i]], i, 0, -1.0, lox + lx - px[k], side_shear_hi_, i, fx, fy,
+                     fz, tx, ty, tz, worst);
       }
       out_fx[k] = fx;
       out_fy[k] = fy;
@@ -619,8 +686,8 @@ void Engine::fail(const std::string &what, std::size_t i, int partner_species) c
       << io::kSpeciesNames[s] << "; pair type " << pair << "). ";
   if (dt_ > suggested) {
     msg << "The time step " << format_number(dt_) << " tau is too large for " << pair
-        << " contacts: suggested stable time step " << format_number(suggested) << " tau (Hertz contact time / "
-        << kStepsPerContact << ").";
+        << " contacts: suggested stable time step " << format_number(suggested)
+        << " tau (Hertz contact time / " << kStepsPerContact << ").";
     throw StabilityError(msg.str(), p_.id[i], pair, suggested);
   }
   // The step already resolves the contact: the forces themselves are out of
@@ -629,7 +696,8 @@ void Engine::fail(const std::string &what, std::size_t i, int partner_species) c
   msg << "The time step " << format_number(dt_) << " tau is already below the stable estimate "
       << format_number(suggested) << " tau for " << pair
       << " contacts, so the overlap is driven by the forces, not the step: check the cohesion against the "
-         "stiffness (docs/physics.md, SJKR equilibrium overlap). If the contacts are faster than the estimate, "
+         "stiffness (docs/physics.md, SJKR equilibrium overlap). If the contacts are faster than the "
+         "estimate, "
          "try a suggested stable time step "
       << format_number(smaller) << " tau.";
   throw StabilityError(msg.str(), p_.id[i], pair, smaller);
@@ -666,9 +734,17 @@ io::Frame Engine::frame() const {
   };
   a.id = in_rank_order(p_.id);
   a.species = in_rank_order(p_.species);
-  for (const auto &[out, in] : {std::pair{&a.radius, &p_.radius}, {&a.mass, &p_.mass}, {&a.x, &p_.x}, {&a.y, &p_.y},
-                                {&a.z, &p_.z}, {&a.vx, &p_.vx}, {&a.vy, &p_.vy}, {&a.vz, &p_.vz}, {&a.wx, &p_.wx},
-                                {&a.wy, &p_.wy}, {&a.wz, &p_.wz}}) {
+  for (const auto &[out, in] : {std::pair{&a.radius, &p_.radius},
+                                {&a.mass, &p_.mass},
+                                {&a.x, &p_.x},
+                                {&a.y, &p_.y},
+                                {&a.z, &p_.z},
+                                {&a.vx, &p_.vx},
+                                {&a.vy, &p_.vy},
+                                {&a.vz, &p_.vz},
+                                {&a.wx, &p_.wx},
+                                {&a.wy, &p_.wy},
+                                {&a.wz, &p_.wz}}) {
     *out = in_rank_order(*in);
   }
   return f;

@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "sim/contact/hot_inline.h"
+
 namespace powderflow::sim::contact {
 
 // sjkr: A = pi a^2, a the radius of the sphere-sphere intersection circle.
@@ -14,22 +16,29 @@ namespace powderflow::sim::contact {
 //   A = (pi/4) delta (2R_i - delta)(2R_j - delta)(2R_i + 2R_j - delta) / d^2,
 // the same value without the cancellation that ruins the first form at
 // delta ~ 1e-6. A plane (r_j = +inf): A = pi (R_i^2 - (R_i - delta)^2) = pi delta (2R_i - delta).
-inline double sjkr_area(double overlap, double r_i, double r_j) {
+// Selects, not branches (the engine's SIMD pair loop): the sphere form is NaN
+// for a plane and is discarded there.
+POWDERFLOW_HOT_INLINE double sjkr_area(double overlap, double r_i, double r_j) {
   constexpr double kPi = 3.14159265358979323846;
-  if (std::isinf(r_j)) return kPi * overlap * (2.0 * r_i - overlap);
+  const double plane = kPi * overlap * (2.0 * r_i - overlap);
   const double d = r_i + r_j - overlap;
-  return 0.25 * kPi * overlap * (2.0 * r_i - overlap) * (2.0 * r_j - overlap) *
-         (2.0 * (r_i + r_j) - overlap) / (d * d);
+  const double sphere = 0.25 * kPi * overlap * (2.0 * r_i - overlap) * (2.0 * r_j - overlap) *
+                        (2.0 * (r_i + r_j) - overlap) / (d * d);
+  return std::isinf(r_j) ? plane : sphere;
 }
 
 // sjkr2: A = 2 pi delta (2 R*) between spheres and 2 pi R_i delta against a
 // plane, both as LIGGGHTS has them (the sphere form is twice the small-overlap
 // lens area 2 pi R* delta, the plane form equals it).
-inline double sjkr2_area(double overlap, double r_i, double r_j) {
+// r_eff = R* = r_i r_j / (r_i + r_j), given: the engine has it already (a division fewer).
+POWDERFLOW_HOT_INLINE double sjkr2_area(double overlap, double r_i, double r_j, double r_eff) {
   constexpr double kPi = 3.14159265358979323846;
-  if (std::isinf(r_j)) return 2.0 * kPi * r_i * overlap;
-  const double r_eff = r_i * r_j / (r_i + r_j);
-  return 4.0 * kPi * overlap * r_eff;
+  const double plane = 2.0 * kPi * r_i * overlap;
+  return std::isinf(r_j) ? plane : 4.0 * kPi * overlap * r_eff;
+}
+
+inline double sjkr2_area(double overlap, double r_i, double r_j) {
+  return sjkr2_area(overlap, r_i, r_j, r_i * r_j / (r_i + r_j));
 }
 
 }  // namespace powderflow::sim::contact

@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "sim/contact/hot_inline.h"
+
 namespace powderflow::sim::contact {
 
 // F_n = k_n delta - gamma_n v_n and F_t = -k_t xi - gamma_t v_t (v_n < 0 approaching).
@@ -28,7 +30,8 @@ struct HertzParams {
   double damping_scale = 1.0;  // multiplier on gamma_n only (restitution calibration)
 };
 
-inline SpringDashpot hertz_coefficients(const HertzParams& p, double r_eff, double m_eff, double overlap) {
+POWDERFLOW_HOT_INLINE SpringDashpot hertz_coefficients(const HertzParams& p, double r_eff, double m_eff,
+                                                       double overlap) {
   constexpr double kTwoSqrtFiveSixths = 1.8257418583505538;  // 2 sqrt(5/6)
   const double sqrt_rd = std::sqrt(r_eff * overlap);
   const double s_n = 2.0 * p.y_eff * sqrt_rd;
@@ -54,8 +57,8 @@ struct HertzStiffnessParams {
   double damping_scale = 1.0;  // multiplier on gamma_n only
 };
 
-inline SpringDashpot hertz_stiffness_coefficients(const HertzStiffnessParams& p, double r_eff, double m_eff,
-                                                  double overlap) {
+POWDERFLOW_HOT_INLINE SpringDashpot hertz_stiffness_coefficients(const HertzStiffnessParams& p, double r_eff,
+                                                                 double m_eff, double overlap) {
   const double sqrt_rd = std::sqrt(r_eff * overlap);
   SpringDashpot c;
   c.k_n = p.k_n * sqrt_rd;
