@@ -79,9 +79,17 @@ TrajectoryInfo inspect_trajectory(const fs::path& traj, const io::Scene& scene) 
     return {TrajectoryState::kUnusable, 0};  // killed before its first flush
   }
   if (reader->scene().resolved != io::to_ini(scene)) {
-    throw std::runtime_error(traj.string() +
-                             " was made with other scene parameters than this sweep's case; "
-                             "use a new --out folder (or remove the case folder)");
+    // Only the run's length may differ (run.duration, run.after_steady): a
+    // case is then lengthened from its checkpoint, in place.
+    io::Scene stored = io::parse_scene(reader->scene().resolved, traj.string() + " (stored scene)");
+    stored.duration = scene.duration;
+    stored.after_steady = scene.after_steady;
+    if (io::to_ini(stored) != io::to_ini(scene)) {
+      throw std::runtime_error(traj.string() +
+                               " was made with other scene parameters than this sweep's case "
+                               "(only run.duration and run.after_steady may change); "
+                               "use a new --out folder (or remove the case folder)");
+    }
   }
   const double last = reader->num_frames() > 0 ? reader->times().back() : 0.0;
   double end = scene.duration - 0.5 * scene.output_interval;
@@ -193,24 +201,38 @@ std::vector<Case> make_cases(const Plan& plan) {
   return cases;
 }
 
-void write_plan(const Plan& plan) {
+// The run's length (run.duration, run.after_steady) may change between two
+// sweeps into one folder: finished cases are then lengthened, not refused.
+bool sets_run_length(const std::string& override_text) {
+  const std::string key = override_text.substr(0, override_text.find('='));
+  return key == "run.duration" || key == "run.after_steady";
+}
+
+io::Json plan_json(const Plan& plan, bool with_run_length) {
   io::Json j;
   j["scene"] = fs::absolute(plan.scene_path).string();
   j["key"] = plan.vary.key;
   for (const auto& v : plan.vary.value_texts) j["values"].push_back(v);
   j["overrides"] = io::Json::array();
-  for (const auto& o : plan.overrides) j["overrides"].push_back(o);
+  for (const auto& o : plan.overrides) {
+    if (with_run_length || !sets_run_length(o)) j["overrides"].push_back(o);
+  }
+  return j;
+}
+
+void write_plan(const Plan& plan) {
   const fs::path path = plan.out / "sweep.json";
   if (fs::exists(path)) {
-    const io::Json old = io::Json::parse(read_text(path), path.string());
-    if (old.dump() != j.dump()) {
-      throw std::runtime_error(
-          path.string() + " holds another sweep (scene, --vary or --set differ); use a new --out folder");
+    Plan old = read_plan(plan.out);
+    old.out = plan.out;
+    if (plan_json(old, false).dump() != plan_json(plan, false).dump()) {
+      throw std::runtime_error(path.string() +
+                               " holds another sweep (scene, --vary or --set differ; only run.duration and "
+                               "run.after_steady may change); use a new --out folder");
     }
-    return;
   }
   fs::create_directories(plan.out);
-  write_text(path, j.dump());
+  write_text(path, plan_json(plan, true).dump());
 }
 
 Plan read_plan(const fs::path& out) {
@@ -218,14 +240,20 @@ Plan read_plan(const fs::path& out) {
   if (!fs::exists(path))
     throw std::runtime_error(path.string() + ": not found (not a powderflow sweep folder?)");
   const io::Json j = io::Json::parse(read_text(path), path.string());
+  const auto field = [&](const char* key) -> const io::Json& {
+    const io::Json* v = j.find(key);
+    if (v == nullptr)
+      throw std::runtime_error(path.string() + ": no \"" + key + "\" (not written by powderflow sweep?)");
+    return *v;
+  };
   Plan plan;
   plan.out = out;
-  plan.scene_path = j.find("scene")->as_string();
-  std::string vary = j.find("key")->as_string() + "=";
-  for (const auto& v : j.find("values")->as_array()) vary += v.as_string() + ",";
+  plan.scene_path = field("scene").as_string();
+  std::string vary = field("key").as_string() + "=";
+  for (const auto& v : field("values").as_array()) vary += v.as_string() + ",";
   vary.pop_back();
   plan.vary = parse_vary(vary);
-  for (const auto& o : j.find("overrides")->as_array()) plan.overrides.push_back(o.as_string());
+  for (const auto& o : field("overrides").as_array()) plan.overrides.push_back(o.as_string());
   return plan;
 }
 
@@ -257,6 +285,9 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
       if (before.state == TrajectoryState::kContinuable) {
         log_line(plan.out,
                  name + ": continuing from its checkpoint (t = " + number_text(before.last_time) + " tau)");
+        // The case's length, not the stored one: a longer window lengthens the run.
+        options.restart_overrides = {"run.duration=" + number_text(c.scene.duration),
+                                     "run.after_steady=" + number_text(c.scene.after_steady)};
         s = sim::continue_chute(traj.string(), options);
         run["action"] = "continued";
       } else {

@@ -17,6 +17,7 @@
 #include <map>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "io/h5md_reader.h"
 #include "io/json.h"
@@ -60,7 +61,7 @@ io::Json summary_of(const fs::path& case_dir) {
   return io::Json::parse(read_text(case_dir / "analysis" / "summary.json"), "summary.json");
 }
 
-double at(const io::Json& j, std::initializer_list<const char*> path) {
+double at(const io::Json& j, const std::vector<const char*>& path) {
   const io::Json* v = &j;
   for (const char* key : path) {
     v = v->find(key);
@@ -123,19 +124,22 @@ class TinySweep : public ::testing::Test {
 // sweep counts it finished.
 TEST(Sweep, ASteadyCaseIsReportedSteady) {
   const auto dir = scratch("steady");
-  const std::string args = kScene + " --vary lubricant.number_ratio=0 --out " + (dir / "out").string() + kShort +
-                           " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
-                           " --set run.after_steady=0.015";
+  const std::string args =
+      kScene + " --vary lubricant.number_ratio=0 --out " + (dir / "out").string() + kShort +
+      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
+      " --set run.after_steady=0.015";
   ASSERT_EQ(sweep(args, dir / "log.txt"), 0) << read_text(dir / "log.txt");
   ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
-  EXPECT_NE(read_text(dir / "log2.txt").find("skipped (finished"), std::string::npos) << read_text(dir / "log2.txt");
+  EXPECT_NE(read_text(dir / "log2.txt").find("skipped (finished"), std::string::npos)
+      << read_text(dir / "log2.txt");
   const std::string md = read_text(dir / "out" / "report.md");
   EXPECT_EQ(md.find("**Not steady:**"), std::string::npos);
   EXPECT_NE(md.find("| yes |"), std::string::npos) << md.substr(0, 2000);
   const io::Json info = io::Json::parse(read_text(dir / "out" / kCase0 / "case.json"), "case.json");
   EXPECT_TRUE(info.find("window")->find("steady")->as_bool());
   EXPECT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "from_time"}), 0.0, 1e-9);
-  EXPECT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "to_time"}), 0.015, 1e-9) << "ended by after_steady";
+  EXPECT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "to_time"}), 0.015, 1e-9)
+      << "ended by after_steady";
 }
 
 TEST_F(TinySweep, ProducesTheReportWithAllSections) {
@@ -215,6 +219,37 @@ TEST_F(TinySweep, OpensInHeadlessChromiumAndABrokenImageFails) {
 // Kill the sweep once the first case is analysed and the second has a
 // checkpoint; the rerun must skip the first, continue the second, and end with
 // the summaries of the uninterrupted sweep.
+// A longer run.after_steady continues a finished case from its checkpoint
+// (in place, the same trajectory as a case run that long at once); any other
+// change of the physics is refused.
+TEST(Sweep, ALongerWindowLengthensAFinishedCaseInPlace) {
+  const auto dir = scratch("lengthen");
+  const std::string base =
+      kScene + " --vary lubricant.number_ratio=0 " + kShort +
+      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1";
+  const std::string shorter = base + " --out " + (dir / "out").string() + " --set run.after_steady=0.015";
+  const std::string longer = base + " --out " + (dir / "out").string() + " --set run.after_steady=0.03";
+  ASSERT_EQ(sweep(shorter, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  ASSERT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "to_time"}), 0.015, 1e-9);
+  ASSERT_EQ(sweep(longer, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
+  EXPECT_NE(read_text(dir / "log2.txt").find(kCase0 + ": continuing from its checkpoint"), std::string::npos)
+      << read_text(dir / "log2.txt");
+  EXPECT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "to_time"}), 0.03, 1e-9);
+
+  const std::string at_once = base + " --out " + (dir / "once").string() + " --set run.after_steady=0.03";
+  ASSERT_EQ(sweep(at_once, dir / "log3.txt"), 0) << read_text(dir / "log3.txt");
+  const io::Json lengthened = summary_of(dir / "out" / kCase0), once = summary_of(dir / "once" / kCase0);
+  EXPECT_EQ(at(lengthened, {"flow", "flow_rate_bulk", "mean"}), at(once, {"flow", "flow_rate_bulk", "mean"}));
+  EXPECT_EQ(at(lengthened, {"contacts", "n_pp", "mean"}), at(once, {"contacts", "n_pp", "mean"}));
+  EXPECT_EQ(at(lengthened, {"kinetic_energy", "translational", "mean"}),
+            at(once, {"kinetic_energy", "translational", "mean"}));
+
+  EXPECT_NE(sweep(longer + " --set contact.poisson_ratio=0.25", dir / "log4.txt"), 0);
+  EXPECT_NE(read_text(dir / "log4.txt").find("only run.duration and run.after_steady may change"),
+            std::string::npos)
+      << read_text(dir / "log4.txt");
+}
+
 TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   ASSERT_EQ(status_, 0);
   const fs::path dir = scratch("resume"), killed = dir / "out";
@@ -259,13 +294,13 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   for (const auto& c : {kCase0, kCase100}) {
     const io::Json a = summary_of(killed / c), b = summary_of(out() / c);
     for (const auto& path :
-         std::vector<std::initializer_list<const char*>>{{"flow", "flow_rate_bulk", "mean"},
-                                                         {"flow", "thickness", "mean"},
-                                                         {"contacts", "n_pp", "mean"},
-                                                         {"contacts", "n_pl", "mean"},
-                                                         {"contacts", "n_ll", "mean"},
-                                                         {"coverage", "mean", "mean"},
-                                                         {"kinetic_energy", "translational", "mean"}}) {
+         std::vector<std::vector<const char*>>{{"flow", "flow_rate_bulk", "mean"},
+                                               {"flow", "thickness", "mean"},
+                                               {"contacts", "n_pp", "mean"},
+                                               {"contacts", "n_pl", "mean"},
+                                               {"contacts", "n_ll", "mean"},
+                                               {"coverage", "mean", "mean"},
+                                               {"kinetic_energy", "translational", "mean"}}) {
       const double x = at(a, path), y = at(b, path);
       EXPECT_NEAR(x, y, 1e-9 * std::max(1.0, std::abs(y)))
           << c << " " << *path.begin() << "." << *(path.begin() + 1);
