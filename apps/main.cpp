@@ -44,7 +44,11 @@ void usage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  powderflow::sim::choose_openmp_wait_policy(argv);
+  // Only the commands that step the engine (thousands of parallel regions a
+  // second) need it; the others skip its 50 ms sample of /proc/stat.
+  if (argc >= 2 && (std::string_view(argv[1]) == "run" || std::string_view(argv[1]) == "sweep")) {
+    powderflow::sim::choose_openmp_wait_policy(argv);
+  }
   if (argc < 2) {
     usage(std::cerr);
     return 2;
