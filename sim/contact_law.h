@@ -15,6 +15,7 @@
 
 #include "io/scene.h"
 #include "sim/contact/cohesion_sjkr.h"
+#include "sim/contact/hot_inline.h"
 #include "sim/contact/normal_hertz.h"
 #include "sim/contact/tangential_history.h"
 

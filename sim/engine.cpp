@@ -256,9 +256,9 @@ void Engine::step() {
   // `if (parallel: ...)`: a bare `if` would also turn off the simd part below
   // the threshold (OpenMP 5), and small scenes would run the scalar loop.
   double max_moved2 = 0.0;
-#pragma omp parallel for simd schedule(static) reduction(max                        \
-                                                         : max_moved2) if (parallel \
-                                                                           : n >= kParallelMinimum)
+  // clang-format off
+#pragma omp parallel for simd schedule(static) reduction(max : max_moved2) if (parallel : n >= kParallelMinimum)
+  // clang-format on
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double a = h * im[i], b = h * ii[i];
     vx[i] += a * fx[i];
@@ -393,10 +393,10 @@ void Engine::pair_pass(double &worst) {
       const double r_i = lanes.r_i[k], r_j = lanes.r_j[k], overlap = r_i + r_j - dist;
       const double nx = lanes.dx[k] * inv_dist, ny = lanes.dy[k] * inv_dist, nz = lanes.dz[k] * inv_dist;
       // v_rel = (v_i - v_j) - (r_i w_i + r_j w_j) x n
-      const double sx_ = lanes.wx[k], sy_ = lanes.wy[k], sz_ = lanes.wz[k];
-      const double v_x = lanes.vx[k] - (sy_ * nz - sz_ * ny);
-      const double v_y = lanes.vy[k] - (sz_ * nx - sx_ * nz);
-      const double v_z = lanes.vz[k] - (sx_ * ny - sy_ * nx);
+      const double spin_x = lanes.wx[k], spin_y = lanes.wy[k], spin_z = lanes.wz[k];
+      const double v_x = lanes.vx[k] - (spin_y * nz - spin_z * ny);
+      const double v_y = lanes.vy[k] - (spin_z * nx - spin_x * nz);
+      const double v_z = lanes.vz[k] - (spin_x * ny - spin_y * nx);
       double ftx, fty, ftz;
       contact_forces<kNormal, kTangential>(laws[lanes.law[k]], overlap, r_i, r_j, 1.0 / lanes.inv_r[k],
                                            1.0 / lanes.inv_m[k], nx, ny, nz, v_x, v_y, v_z, lanes.sx[k],
