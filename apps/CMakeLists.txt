@@ -1,6 +1,7 @@
 add_executable(powderflow
   main.cpp
   analysis_plots.cpp
+  analysis_summary.cpp
   cmd_analyze.cpp
   cmd_check_scene.cpp
   cmd_export_liggghts.cpp

@@ -1,12 +1,11 @@
 #include "apps/analysis_plots.h"
 
 #include <cmath>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "apps/analysis_summary.h"
 #include "viz/chart.h"
 
 namespace powderflow::apps {
@@ -29,31 +28,10 @@ struct Table {
 };
 
 Table read_table(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path.string() + ": cannot open (run analyze first)");
+  if (!fs::exists(path)) throw std::runtime_error(path.string() + ": cannot open (run analyze first)");
+  const Csv csv = read_csv(path);
   Table t{path, {}};
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  {
-    std::istringstream header(line);
-    std::string cell;
-    while (std::getline(header, cell, ',')) names.push_back(cell);
-  }
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string cell;
-    for (std::size_t c = 0; c < names.size(); ++c) {
-      if (!std::getline(row, cell, ',')) cell.clear();
-      double v = NAN;
-      try {
-        if (!cell.empty()) v = std::stod(cell);
-      } catch (const std::exception&) {
-        v = NAN;  // text cells (species names) are not plotted
-      }
-      t.columns[names[c]].push_back(v);
-    }
-  }
+  for (const auto& name : csv.header) t.columns[name] = csv.column(name);
   return t;
 }
 

@@ -14,6 +14,7 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -28,6 +29,7 @@
 #include "analysis/packing/packing.h"
 #include "analysis/profiles/profiles.h"
 #include "apps/analysis_plots.h"
+#include "apps/analysis_summary.h"
 #include "apps/command_line.h"
 #include "apps/commands.h"
 #include "apps/output_guard.h"
@@ -45,21 +47,6 @@ namespace {
 using analysis::BlockAverager;
 using analysis::BlockEstimate;
 
-constexpr const char* kSpeciesLetter[io::kNumSpecies] = {"p", "l", "b"};  // bulk, lubricant, bed
-
-std::string pair_key(int a, int b) {
-  return std::string(kSpeciesLetter[std::min(a, b)]) + kSpeciesLetter[std::max(a, b)];
-}
-const std::vector<std::pair<int, int>> kPairs = {
-    {io::kBulk, io::kBulk}, {io::kBulk, io::kLubricant}, {io::kLubricant, io::kLubricant},
-    {io::kBulk, io::kBed},  {io::kLubricant, io::kBed},  {io::kBed, io::kBed}};
-
-std::string eps_text(double eps) {
-  std::ostringstream s;
-  s << eps;
-  return s.str();
-}
-
 bool is_hdf5(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open file");
@@ -68,7 +55,10 @@ bool is_hdf5(const std::string& path) {
   return in.gcount() == 8 && std::memcmp(signature, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
-// Frames of one H5MD trajectory or of LIGGGHTS dump files, in time order.
+// Frames of H5MD trajectories (one run, or the segments of one run written by
+// `powderflow run --restart A -o B`) or of LIGGGHTS dump files, in time order;
+// a frame whose step does not follow the previous one (the first frame of a
+// checkpoint-only file repeats a frame of the segment it was taken from) is skipped.
 class Trajectory {
  public:
   Trajectory(const std::vector<std::string>& paths, const io::LiggghtsDumpOptions& dump_options)
@@ -77,10 +67,14 @@ class Trajectory {
     std::size_t n_hdf5 = 0;
     for (const auto& p : paths) n_hdf5 += is_hdf5(p);
     if (n_hdf5 > 0) {
-      if (paths.size() != 1)
-        throw std::runtime_error("give one H5MD trajectory, or LIGGGHTS dump files only");
-      h5md_ = std::make_unique<io::H5mdReader>(paths[0]);
+      if (n_hdf5 != paths.size())
+        throw std::runtime_error("give H5MD trajectories only, or LIGGGHTS dump files only");
       format_ = "h5md";
+      for (const auto& p : paths) segments_.push_back(std::make_unique<io::H5mdReader>(p));
+      std::stable_sort(segments_.begin(), segments_.end(), [](const auto& a, const auto& b) {
+        return first_step(*a) < first_step(*b);
+      });
+      for (std::size_t k = 1; k < segments_.size(); ++k) check_continues(*segments_[k - 1], *segments_[k]);
       return;
     }
     format_ = "liggghts-dump";
@@ -92,43 +86,82 @@ class Trajectory {
   }
 
   const std::string& format() const { return format_; }
+  // Segments of one run all carry the run's steady-state time once reached.
   std::optional<double> recorded_steady_time() const {
-    return h5md_ ? h5md_->steady_state_time() : std::nullopt;
+    for (const auto& r : segments_) {
+      if (const auto t = r->steady_state_time()) return t;
+    }
+    return std::nullopt;
   }
 
   // f(index, frame) for every frame (wanted == nullptr) or the wanted ones.
   // Warnings (dropped frames) go to `warn` once per call.
   void for_each(const std::function<void(std::size_t, const io::Frame&)>& f, const std::vector<char>* wanted,
                 const std::function<void(const std::string&)>& warn) const {
-    if (h5md_) {
-      for (std::size_t k = 0; k < h5md_->num_frames(); ++k) {
-        if (wanted && (k >= wanted->size() || !(*wanted)[k])) continue;
-        f(k, h5md_->read_frame(k));
-      }
-      return;
-    }
     std::size_t index = 0;
     std::int64_t last_step = -1;
+    const auto visit = [&](const io::Frame& frame) {
+      if (index > 0 && frame.step <= last_step) return false;
+      last_step = frame.step;
+      if (!wanted || (index < wanted->size() && (*wanted)[index])) f(index, frame);
+      ++index;
+      return true;
+    };
+    for (std::size_t s = 0; s < segments_.size(); ++s) {
+      const io::H5mdReader& r = *segments_[s];
+      for (std::size_t k = 0; k < r.num_frames(); ++k) {
+        // Only the frames of a segment are read that follow the previous segment.
+        if (index > 0 && r.steps()[k] <= last_step) continue;
+        const bool needed = !wanted || (index < wanted->size() && (*wanted)[index]);
+        if (needed) {
+          visit(r.read_frame(k));
+        } else {
+          last_step = r.steps()[k];
+          ++index;
+        }
+      }
+    }
     io::Frame frame;
     for (const auto& path : dumps_) {
       io::LiggghtsDumpReader reader(path, dump_options_);
       while (reader.next(frame)) {
-        if (index > 0 && frame.step <= last_step) {
+        if (!visit(frame)) {
           warn(path + ": timestep " + std::to_string(frame.step) + " does not follow " +
                std::to_string(last_step) + "; frame skipped");
-          continue;
         }
-        last_step = frame.step;
-        if (!wanted || (index < wanted->size() && (*wanted)[index])) f(index, frame);
-        ++index;
       }
       if (!reader.truncation_warning().empty()) warn(reader.truncation_warning());
     }
   }
 
  private:
+  static std::int64_t first_step(const io::H5mdReader& r) {
+    return r.num_frames() > 0 ? r.steps().front() : std::numeric_limits<std::int64_t>::max();
+  }
+  // A later segment must hold the same particles and start no later than one
+  // frame interval after the end of the earlier one (no gap in time).
+  static void check_continues(const io::H5mdReader& a, const io::H5mdReader& b) {
+    if (a.ids() != b.ids() || a.species() != b.species()) {
+      throw std::runtime_error(b.path() + ": holds other particles than " + a.path() +
+                               " (not a segment of the same run)");
+    }
+    if (a.num_frames() == 0 || b.num_frames() == 0) return;
+    std::int64_t interval = 0;
+    for (const io::H5mdReader* r : {&a, &b}) {
+      if (r->num_frames() > 1) interval = std::max(interval, r->steps()[1] - r->steps()[0]);
+    }
+    if (b.steps().front() > a.steps().back() + interval) {
+      std::ostringstream msg;
+      msg << b.path() << ": starts at step " << b.steps().front() << " (t = " << b.times().front()
+          << " tau), after a gap from the end of " << a.path() << " (step " << a.steps().back()
+          << ", t = " << a.times().back() << " tau; frames every " << interval
+          << " steps): give every segment of the run";
+      throw std::runtime_error(msg.str());
+    }
+  }
+
   io::LiggghtsDumpOptions dump_options_;
-  std::unique_ptr<io::H5mdReader> h5md_;
+  std::vector<std::unique_ptr<io::H5mdReader>> segments_;
   std::vector<std::string> dumps_;
   std::string format_;
 };
@@ -150,48 +183,29 @@ KineticEnergy kinetic_energy(const io::Frame& frame) {
   return ke;
 }
 
-// Averagers keyed by name, plus keyed distributions whose keys appear over
-// time (earlier instants count as zero).
-class Accumulator {
+// Distributions whose keys appear over time (earlier instants count as zero).
+class Distribution {
  public:
-  void add(const std::string& key, double value) { scalars_[key].add(value); }
-  BlockEstimate estimate(const std::string& key) const {
-    const auto it = scalars_.find(key);
-    return it == scalars_.end() ? BlockEstimate{} : it->second.estimate();
-  }
-
-  using DistKey = std::tuple<int, int, int>;
-  void add_distribution(const std::map<DistKey, double>& values) {
-    for (auto& [key, avg] : distribution_) {
+  using Key = std::tuple<int, int, int>;
+  void add(const std::map<Key, double>& values) {
+    for (auto& [key, avg] : averages_) {
       if (!values.count(key)) avg.add(0.0);
     }
     for (const auto& [key, v] : values) {
-      auto [it, inserted] = distribution_.try_emplace(key);
+      auto [it, inserted] = averages_.try_emplace(key);
       if (inserted) {
-        for (std::int64_t k = 0; k < distribution_instants_; ++k) it->second.add(0.0);
+        for (std::int64_t k = 0; k < instants_; ++k) it->second.add(0.0);
       }
       it->second.add(v);
     }
-    ++distribution_instants_;
+    ++instants_;
   }
-  const std::map<DistKey, BlockAverager>& distribution() const { return distribution_; }
+  const std::map<Key, BlockAverager>& averages() const { return averages_; }
 
  private:
-  std::map<std::string, BlockAverager> scalars_;
-  std::map<DistKey, BlockAverager> distribution_;
-  std::int64_t distribution_instants_ = 0;
+  std::map<Key, BlockAverager> averages_;
+  std::int64_t instants_ = 0;
 };
-
-io::Json estimate_json(const BlockEstimate& e, double sample_interval) {
-  io::Json j;
-  j["mean"] = e.mean;
-  j["std_error"] = e.n > 1 ? e.std_error : std::nan("");
-  j["tau_int"] = e.tau_int * sample_interval;
-  j["tau_int_samples"] = e.tau_int;
-  j["n"] = e.n;
-  j["plateau"] = e.plateau;
-  return j;
-}
 
 std::ofstream open_csv(const fs::path& path) {
   std::ofstream out(path);
@@ -236,30 +250,12 @@ std::vector<double> parse_list(const std::string& text, const std::string& optio
   return out;
 }
 
-std::pair<double, double> reference_flow_rate(const std::string& path_text) {
-  fs::path path(path_text);
-  if (fs::is_directory(path)) path /= "summary.json";
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("--reference: cannot read " + path.string());
-  std::stringstream text;
-  text << in.rdbuf();
-  const io::Json doc = io::Json::parse(text.str(), path.string());
-  const io::Json* q = doc.find("flow");
-  q = q ? q->find("flow_rate_bulk") : nullptr;
-  if (!q || !q->find("mean") || !q->find("mean")->is_number()) {
-    throw std::runtime_error(path.string() +
-                             ": no flow.flow_rate_bulk.mean (not a powderflow analyze summary?)");
-  }
-  const io::Json* se = q->find("std_error");
-  return {q->find("mean")->as_number(), se && se->is_number() ? se->as_number() : std::nan("")};
-}
-
 int run(const Settings& s) {
   const Trajectory traj(s.inputs, s.dump);
   const fs::path out(s.out_dir);
   {
     std::vector<fs::path> outputs;
-    for (const char* name : {"summary.json", "kinetic_energy.csv", "contacts.csv", "coverage_series.csv",
+    for (const char* name : {"summary.json", "instants.csv", "kinetic_energy.csv", "contacts.csv", "coverage_series.csv",
                              "coverage_particles.csv", "flow_series.csv", "profiles.csv",
                              "coverage_histogram.csv", "coordination.csv", "contacts"}) {
       outputs.push_back(out / name);
@@ -358,13 +354,14 @@ int run(const Settings& s) {
   std::vector<std::vector<BlockAverager>> profile(profile_columns.size(), std::vector<BlockAverager>(n_bins));
 
   // Pass 2: the instants.
-  Accumulator acc;
+  InstantTable table;
+  Distribution coordination;
   std::vector<BlockAverager> histogram(static_cast<std::size_t>(s.coverage.histogram_bins));
   auto contacts_csv = open_csv(out / "contacts.csv");
   contacts_csv << "time,step";
-  for (const auto& [a, b] : kPairs) contacts_csv << ",n_" << pair_key(a, b);
+  for (const auto& [a, b] : species_pairs()) contacts_csv << ",n_" << pair_key(a, b);
   for (const double eps : s.contacts.gap_tolerances) {
-    for (const auto& [a, b] : kPairs) contacts_csv << ",n_" << pair_key(a, b) << "_gap_lt_" << eps_text(eps);
+    for (const auto& [a, b] : species_pairs()) contacts_csv << ",n_" << pair_key(a, b) << "_gap_lt_" << eps_text(eps);
   }
   contacts_csv << "\n";
   auto coverage_csv = open_csv(out / "coverage_series.csv");
@@ -374,7 +371,6 @@ int run(const Settings& s) {
   auto flow_csv = open_csv(out / "flow_series.csv");
   flow_csv << "time,flow_rate_bulk,thickness,free_surface,layer_bottom,base,phi_reference,surface_velocity\n";
   if (s.write_pairs) fs::create_directories(out / "contacts");
-  std::int64_t fallbacks = 0;
   double length_x = 0, length_y = 0;
 
   traj.for_each(
@@ -389,17 +385,19 @@ int run(const Settings& s) {
         const auto flow =
             analysis::compute_flow(packing, velocity, analysis::bed_top(f), f.box.length(1), s.flow);
 
-        acc.add("ke_translational", ke[k].translational);
-        acc.add("ke_rotational", ke[k].rotational);
+        std::vector<std::pair<std::string, double>> row;
+        const auto put = [&row](std::string key, double v) { row.emplace_back(std::move(key), v); };
+        put("ke_translational", ke[k].translational);
+        put("ke_rotational", ke[k].rotational);
         contacts_csv << f.time << "," << f.step;
-        for (const auto& [a, b] : kPairs) {
-          acc.add("n_" + pair_key(a, b), static_cast<double>(contacts.n(a, b)));
+        for (const auto& [a, b] : species_pairs()) {
+          put("n_" + pair_key(a, b), static_cast<double>(contacts.n(a, b)));
           contacts_csv << "," << contacts.n(a, b);
         }
         for (std::size_t e = 0; e < s.contacts.gap_tolerances.size(); ++e) {
-          for (const auto& [a, b] : kPairs) {
+          for (const auto& [a, b] : species_pairs()) {
             const auto n = contacts.count_within[e][static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
-            acc.add("n_" + pair_key(a, b) + "_gap_lt_" + eps_text(s.contacts.gap_tolerances[e]),
+            put("n_" + pair_key(a, b) + "_gap_lt_" + eps_text(s.contacts.gap_tolerances[e]),
                     static_cast<double>(n));
             contacts_csv << "," << n;
           }
@@ -408,7 +406,7 @@ int run(const Settings& s) {
 
         // Coordination: mean per species and partner, and the distribution.
         std::array<std::int64_t, io::kNumSpecies> count{};
-        std::map<Accumulator::DistKey, double> dist;
+        std::map<Distribution::Key, double> dist;
         std::array<std::array<double, io::kNumSpecies + 1>, io::kNumSpecies> sum{};
         for (std::size_t i = 0; i < p.size(); ++i) {
           const int sp = p.species[i];
@@ -425,24 +423,24 @@ int run(const Settings& s) {
         }
         for (auto& [key, v] : dist)
           v /= static_cast<double>(count[static_cast<std::size_t>(std::get<0>(key))]);
-        acc.add_distribution(dist);
+        coordination.add(dist);
         for (int sp = 0; sp < io::kNumSpecies; ++sp) {
           if (count[static_cast<std::size_t>(sp)] == 0) continue;
           for (int q = 0; q <= io::kNumSpecies; ++q) {
             const std::string partner =
                 q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
-            acc.add("z_" + io::kSpeciesNames[static_cast<std::size_t>(sp)] + "_" + partner,
+            put("z_" + io::kSpeciesNames[static_cast<std::size_t>(sp)] + "_" + partner,
                     sum[static_cast<std::size_t>(sp)][static_cast<std::size_t>(q)] /
                         static_cast<double>(count[static_cast<std::size_t>(sp)]));
           }
         }
 
-        acc.add("coverage_mean", coverage.mean);
-        acc.add("coverage_std", coverage.std);
-        acc.add("coverage_above_0.5", coverage.fraction_above_half);
-        acc.add("coverage_above_0.9", coverage.fraction_above_90);
-        acc.add("free_lubricant", static_cast<double>(coverage.free_lubricant));
-        fallbacks += coverage.fallbacks;
+        put("coverage_mean", coverage.mean);
+        put("coverage_std", coverage.std);
+        put("coverage_above_0.5", coverage.fraction_above_half);
+        put("coverage_above_0.9", coverage.fraction_above_90);
+        put("free_lubricant", static_cast<double>(coverage.free_lubricant));
+        put("coverage_fallbacks", static_cast<double>(coverage.fallbacks));
         for (std::size_t b = 0; b < histogram.size(); ++b) histogram[b].add(coverage.histogram[b]);
         coverage_csv << f.time << "," << coverage.mean << "," << coverage.std << ","
                      << coverage.fraction_above_half << "," << coverage.fraction_above_90 << ","
@@ -452,20 +450,21 @@ int run(const Settings& s) {
                         << coverage.coverage[m] << "," << coverage.n_caps[m] << "\n";
         }
 
-        acc.add("flow_rate_bulk", flow.flow_rate);
-        acc.add("thickness", flow.thickness);
-        acc.add("free_surface", flow.free_surface);
-        acc.add("layer_bottom", flow.layer_bottom);
-        acc.add("base", flow.base);
-        acc.add("phi_reference", flow.phi_reference);
-        acc.add("surface_velocity", flow.surface_velocity);
+        put("flow_rate_bulk", flow.flow_rate);
+        put("thickness", flow.thickness);
+        put("free_surface", flow.free_surface);
+        put("layer_bottom", flow.layer_bottom);
+        put("base", flow.base);
+        put("phi_reference", flow.phi_reference);
+        put("surface_velocity", flow.surface_velocity);
         double bulk_mass = 0, bulk_momentum = 0;
         for (std::size_t i = 0; i < p.size(); ++i) {
           if (p.species[i] != io::kBulk) continue;
           bulk_mass += p.mass[i];
           bulk_momentum += p.mass[i] * p.vx[i];
         }
-        if (bulk_mass > 0) acc.add("mean_velocity_bulk", bulk_momentum / bulk_mass);
+        if (bulk_mass > 0) put("mean_velocity_bulk", bulk_momentum / bulk_mass);
+        table.add_row(f.time, f.step, row);
         flow_csv << f.time << "," << flow.flow_rate << "," << flow.thickness << "," << flow.free_surface
                  << "," << flow.layer_bottom << "," << flow.base << "," << flow.phi_reference << ","
                  << flow.surface_velocity << "\n";
@@ -531,7 +530,7 @@ int run(const Settings& s) {
   {
     auto csv = open_csv(out / "coordination.csv");
     csv << "species,partner,k,fraction,fraction_err\n";
-    for (const auto& [key, avg] : acc.distribution()) {
+    for (const auto& [key, avg] : coordination.averages()) {
       const auto [sp, q, z] = key;
       const auto e = avg.estimate();
       csv << io::kSpeciesNames[static_cast<std::size_t>(sp)] << ","
@@ -561,64 +560,19 @@ int run(const Settings& s) {
   settings["surface_fraction"] = s.flow.surface_fraction;
   settings["box_length_x"] = length_x;
   settings["box_length_y"] = length_y;
-  const auto est = [&](const std::string& key) { return estimate_json(acc.estimate(key), interval); };
-
-  io::Json& contacts = summary["contacts"];
-  for (const auto& [a, b] : kPairs) contacts["n_" + pair_key(a, b)] = est("n_" + pair_key(a, b));
-  for (const double eps : s.contacts.gap_tolerances) {
-    io::Json& within = contacts["gap_below_eps_min_radius"][eps_text(eps)];
-    for (const auto& [a, b] : kPairs) {
-      within["n_" + pair_key(a, b)] = est("n_" + pair_key(a, b) + "_gap_lt_" + eps_text(eps));
-    }
-  }
-  for (int sp = 0; sp < io::kNumSpecies; ++sp) {
-    for (int q = 0; q <= io::kNumSpecies; ++q) {
-      const std::string partner =
-          q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
-      const std::string key = "z_" + io::kSpeciesNames[static_cast<std::size_t>(sp)] + "_" + partner;
-      if (acc.estimate(key).n > 0) {
-        summary["coordination_mean"][io::kSpeciesNames[static_cast<std::size_t>(sp)]][partner] = est(key);
-      }
-    }
-  }
-  io::Json& cov = summary["coverage"];
-  cov["mean"] = est("coverage_mean");
-  cov["std"] = est("coverage_std");
-  cov["fraction_above_0.5"] = est("coverage_above_0.5");
-  cov["fraction_above_0.9"] = est("coverage_above_0.9");
-  cov["free_lubricant"] = est("free_lubricant");
-  cov["fallbacks_total"] = fallbacks;
-  io::Json& fl = summary["flow"];
-  for (const char* key : {"flow_rate_bulk", "thickness", "free_surface", "layer_bottom", "base",
-                          "phi_reference", "surface_velocity", "mean_velocity_bulk"}) {
-    fl[key] = est(key);
-  }
-  // The paper averages over >= 2000 d_p of mean travel: the window's travel.
-  summary["window"]["travel_d_p"] =
-      acc.estimate("mean_velocity_bulk").mean * (times[instants.back()] - times[instants.front()]);
-  summary["kinetic_energy"]["translational"] = est("ke_translational");
-  summary["kinetic_energy"]["rotational"] = est("ke_rotational");
-  const auto q = acc.estimate("flow_rate_bulk");
-  if (s.reference) {
-    const auto [q0, q0_err] = reference_flow_rate(*s.reference);
-    const double ratio = q.mean / q0;
-    io::Json& r = summary["flow_rate_ratio"];
-    r["reference"] = *s.reference;
-    r["reference_flow_rate"] = q0;
-    r["reference_std_error"] = q0_err;
-    r["mean"] = ratio;
-    r["std_error"] = std::abs(ratio) * std::hypot(q.std_error / q.mean, q0_err / q0);
-  }
+  add_summary_estimates(summary, table, s.contacts.gap_tolerances, s.reference);
+  table.write_csv(out / "instants.csv");
   std::ofstream(out / "summary.json") << summary.dump();
 
+  const auto q = table.estimate("flow_rate_bulk");
   std::cout << "analyzed " << instants.size() << " of " << times.size()
             << " frames (t = " << times[instants.front()] << " .. " << times[instants.back()]
             << " tau, window: " << window.find("source")->as_string() << ")\n"
             << "  Q_p = " << q.mean << " +- " << q.std_error << " d_p^3/tau\n"
-            << "  n_pp = " << acc.estimate("n_pp").mean << ", n_pl = " << acc.estimate("n_pl").mean
-            << ", n_ll = " << acc.estimate("n_ll").mean << "\n"
-            << "  coverage = " << acc.estimate("coverage_mean").mean << " +- "
-            << acc.estimate("coverage_mean").std_error << "\n  results in " << out.string() << "\n";
+            << "  n_pp = " << table.estimate("n_pp").mean << ", n_pl = " << table.estimate("n_pl").mean
+            << ", n_ll = " << table.estimate("n_ll").mean << "\n"
+            << "  coverage = " << table.estimate("coverage_mean").mean << " +- "
+            << table.estimate("coverage_mean").std_error << "\n  results in " << out.string() << "\n";
   return 0;
 }
 
@@ -630,7 +584,7 @@ int cmd_analyze(const Args& args) {
   double from = 0, heaviness = 2.4, z_min = 0, z_max = 0;
   po::options_description opts("powderflow analyze TRAJECTORY... --out DIR");
   opts.add_options()("help,h", "this help")("trajectory", po::value(&s.inputs)->multitoken(),
-                                            "H5MD trajectory, or LIGGGHTS dump custom files (.gz ok)")(
+                                            "H5MD trajectory (or the segment files of one run), or LIGGGHTS dump custom files (.gz ok)")(
       "out,o", po::value(&s.out_dir)->required(), "output folder (CSV files and summary.json)")(
       "from", po::value(&from), "average from time T (tau) instead of the steady-state start")(
       "all", po::bool_switch(&s.all), "average over every frame")(

@@ -126,7 +126,7 @@ void refuse_if_too_large(const io::Scene& scene) {
 int cmd_run(const Args& args) {
   po::options_description opts(
       "powderflow run SCENE.ini -o run.h5 [--set key=value ...] [--threads N] [--force] [--quiet]\n"
-      "powderflow run --restart run.h5 [--set run.duration=...] [--threads N] [--quiet]");
+      "powderflow run --restart run.h5 [-o segment.h5 [--checkpoint-only]] [--set run.duration=...] [--threads N]");
   std::string scene_path, output, restart;
   std::vector<std::string> overrides;
   int threads = 1;
@@ -135,7 +135,9 @@ int cmd_run(const Args& args) {
       "set", po::value(&overrides)->composing(), "override a scene key, e.g. --set run.time_step=1e-4")(
       "threads", po::value(&threads)->default_value(1), "OpenMP threads (results do not depend on it)")(
       "force", "overwrite an existing output file")("quiet", "no progress bar or start-up report")(
-      "restart", po::value(&restart), "continue FILE from its last checkpoint, in place");
+      "restart", po::value(&restart),
+      "continue FILE from its last checkpoint: in place, or with -o into a new file (a segment)")(
+      "checkpoint-only", "with --restart and -o: write only the checkpoint (to carry a run elsewhere)");
   const auto parsed = parse_options(args, opts, "scene", 1);
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
@@ -158,13 +160,23 @@ int cmd_run(const Args& args) {
 
   sim::RunSummary summary;
   try {
+    const bool checkpoint_only = vm.count("checkpoint-only") > 0;
+    if (checkpoint_only && (restart.empty() || output.empty())) {
+      throw std::runtime_error("--checkpoint-only needs --restart FILE and -o NEW.h5");
+    }
     if (!restart.empty()) {
-      if (!scene_path.empty() || !output.empty()) {
-        throw std::runtime_error("--restart FILE continues FILE in place: give no scene and no -o");
+      if (!scene_path.empty()) {
+        throw std::runtime_error("--restart FILE takes the scene stored in FILE: give no scene file");
       }
-      options.output = restart;
       options.restart_overrides = overrides;
-      summary = sim::continue_chute(restart, options);
+      if (output.empty()) {
+        options.output = restart;
+        summary = sim::continue_chute(restart, options);
+      } else {
+        options.output = output;
+        options.checkpoint_only = checkpoint_only;
+        summary = sim::continue_chute_into(restart, options);
+      }
     } else {
       if (scene_path.empty())
         throw std::runtime_error("expected a scene file: powderflow run SCENE.ini -o run.h5");

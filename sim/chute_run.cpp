@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <sstream>
 
@@ -11,6 +12,8 @@
 #include "sim/scene_builder.h"
 
 namespace powderflow::sim {
+
+namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -194,30 +197,74 @@ RunSummary run_chute(const io::Scene& scene, const RunOptions& options) {
   return summary;
 }
 
+namespace {
+
+struct Restart {
+  io::Scene scene;
+  io::Checkpoint checkpoint;
+};
+
+Restart read_restart(const std::string& path, const RunOptions& options) {
+  const io::H5mdReader reader(path);
+  // The resolved text holds every key, overrides of the original run included.
+  const io::SceneRecord& record = reader.scene();
+  return {io::parse_scene(record.resolved, record.source, options.restart_overrides), reader.read_checkpoint()};
+}
+
+void report_restart(const Engine& engine, const std::string& path, const RunOptions& options) {
+  if (!options.info) return;
+  std::ostringstream line;
+  line << "restart from the checkpoint at step " << engine.step_count() << " (t = " << engine.time()
+       << " tau) of " << path;
+  options.info(line.str());
+}
+
+}  // namespace
+
 RunSummary continue_chute(const std::string& path, const RunOptions& options) {
   const auto t_start = Clock::now();
   RunSummary summary;
-  io::Scene scene;
-  io::Checkpoint checkpoint;
-  {
-    const io::H5mdReader reader(path);
-    // The resolved text holds every key, overrides of the original run included.
-    const io::SceneRecord& record = reader.scene();
-    scene = io::parse_scene(record.resolved, record.source, options.restart_overrides);
-    checkpoint = reader.read_checkpoint();
-  }
-  Engine engine = Engine::from_checkpoint(scene, checkpoint);
-  if (options.info) {
-    std::ostringstream line;
-    line << "restart from the checkpoint at step " << engine.step_count() << " (t = " << engine.time()
-         << " tau) of " << path;
-    options.info(line.str());
-  }
+  const Restart restart = read_restart(path, options);
+  const io::Scene& scene = restart.scene;
+  Engine engine = Engine::from_checkpoint(scene, restart.checkpoint);
+  report_restart(engine, path, options);
   report_startup(engine, scene, options);
   io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
   io::H5mdWriter writer = io::H5mdWriter::open_append(path, wopt);
   double stepping_seconds = 0.0;
   closing_on_error(writer, [&] { flow(engine, writer, scene, options, summary, stepping_seconds); });
+  finish(engine, writer, summary, t_start, stepping_seconds);
+  return summary;
+}
+
+RunSummary continue_chute_into(const std::string& source, const RunOptions& options) {
+  const auto t_start = Clock::now();
+  if (fs::exists(options.output) && fs::exists(source) && fs::equivalent(options.output, source)) {
+    throw std::runtime_error(options.output + ": is the trajectory being continued; give another file, or "
+                             "continue it in place");
+  }
+  RunSummary summary;
+  const Restart restart = read_restart(source, options);
+  const io::Scene& scene = restart.scene;
+  Engine engine = Engine::from_checkpoint(scene, restart.checkpoint);
+  report_restart(engine, source, options);
+  report_startup(engine, scene, options);
+  io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
+  wopt.overwrite = options.overwrite;
+  const io::Frame start = engine.frame();
+  io::H5mdWriter writer(options.output, scene, start, wopt);
+  double stepping_seconds = 0.0;
+  closing_on_error(writer, [&] {
+    if (const auto t_s = engine.steady_state_time()) writer.set_steady_state_time(*t_s);
+    if (options.checkpoint_only) {
+      // The state as a frame too: the file renders and exports like a trajectory.
+      writer.append(start);
+      writer.append_kinetic_energy(engine.step_count(), engine.time(), engine.kinetic_energy());
+      ++summary.frames_written;
+    }
+    writer.write_checkpoint(engine.checkpoint());
+    if (!options.checkpoint_only) flow(engine, writer, scene, options, summary, stepping_seconds);
+  });
   finish(engine, writer, summary, t_start, stepping_seconds);
   return summary;
 }

@@ -28,7 +28,9 @@ struct RunProgress {
 struct RunOptions {
   std::string output;
   bool overwrite = false;
-  std::vector<std::string> restart_overrides;  // only with continue_chute
+  std::vector<std::string> restart_overrides;  // only with continue_chute / continue_chute_into
+  // continue_chute_into: write the starting state and its checkpoint, no step.
+  bool checkpoint_only = false;
   // Called every few hundred steps; must be cheap.
   std::function<void(const RunProgress&)> progress;
   // Start-up report lines (time steps, equilibrium overlaps, filling).
@@ -54,5 +56,14 @@ RunSummary run_chute(const io::Scene& scene, const RunOptions& options);
 // Continues the run in `path` from its last checkpoint, in the same file, up
 // to the stored scene's duration (options.restart_overrides may change it).
 RunSummary continue_chute(const std::string& path, const RunOptions& options);
+
+// Continues the run in `source` from its last checkpoint into a new file,
+// options.output (a segment; `source` is only read). The segment holds the
+// frames after the checkpoint (none repeated, so segments analyse and merge
+// without overlap) and a checkpoint at its start, so it is a restart point
+// from the first moment. With options.checkpoint_only it holds just the
+// checkpoint and its state as one frame (a few MB to carry a run to another
+// machine). The recorded steady-state time carries over.
+RunSummary continue_chute_into(const std::string& source, const RunOptions& options);
 
 }  // namespace powderflow::sim

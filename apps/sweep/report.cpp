@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "apps/analysis_summary.h"
 #include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
 #include "io/liggghts_dump.h"
@@ -51,43 +52,6 @@ double number_at(const io::Json& j, std::initializer_list<const char*> path) {
 }
 
 double or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
-
-// A CSV written by powderflow analyze: columns by header name.
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  std::vector<double> column(const std::string& name) const {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw std::runtime_error("CSV has no column " + name);
-    const auto k = static_cast<std::size_t>(it - header.begin());
-    std::vector<double> out;
-    for (const auto& r : rows) out.push_back(k < r.size() ? r[k] : NAN);
-    return out;
-  }
-};
-
-Csv read_csv(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read");
-  Csv csv;
-  std::string line;
-  const auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::stringstream s(l);
-    std::string cell;
-    while (std::getline(s, cell, ',')) cells.push_back(cell);
-    if (!l.empty() && l.back() == ',') cells.emplace_back();
-    return cells;
-  };
-  if (std::getline(in, line)) csv.header = split(line);
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    for (const auto& cell : split(line))
-      row.push_back(cell.empty() ? NAN : std::strtod(cell.c_str(), nullptr));
-    csv.rows.push_back(std::move(row));
-  }
-  return csv;
-}
 
 // ---- a document rendered both as Markdown and as HTML ----------------------------
 

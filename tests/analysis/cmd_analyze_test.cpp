@@ -173,6 +173,59 @@ TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
   EXPECT_NEAR(at(s, {"flow", "flow_rate_bulk", "mean"}), q, 1e-12 * q);
 }
 
+int powderflow_run(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(POWDERFLOW_BINARY) + " run " + args + " --quiet > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A run carried in segment files (powderflow run --restart A -o B, with a
+// checkpoint-only file between two of them) analyses as the uninterrupted run:
+// the same summary, given the files in any order.
+TEST(AnalyzeCommand, SegmentsOfARunAnalyseAsTheWholeRun) {
+  const auto dir = scratch("segments");
+  const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+  const std::string common = " --set fill.settle_time=0.001 --set run.output_interval=0.0005";
+  const auto whole = dir / "whole.h5", part = dir / "part.h5", seg1 = dir / "seg1.h5", seg2 = dir / "seg2.h5";
+  const auto log = dir / "log";
+  ASSERT_EQ(powderflow_run(demo + " -o " + whole.string() + common + " --set run.duration=0.004", log), 0)
+      << read_text(log);
+  ASSERT_EQ(powderflow_run(demo + " -o " + part.string() + common + " --set run.duration=0.002", log), 0)
+      << read_text(log);
+  ASSERT_EQ(powderflow_run("--restart " + part.string() + " -o " + seg1.string() + " --set run.duration=0.003", log), 0)
+      << read_text(log);
+  // seg2 continues from a checkpoint-only copy of seg1's end (the way a run moves between machines).
+  const auto carry = dir / "carry.h5";
+  ASSERT_EQ(powderflow_run("--restart " + seg1.string() + " -o " + carry.string() + " --checkpoint-only", log), 0)
+      << read_text(log);
+  ASSERT_EQ(powderflow_run("--restart " + carry.string() + " -o " + seg2.string() + " --set run.duration=0.004", log), 0)
+      << read_text(log);
+
+  ASSERT_EQ(analyze(whole.string() + " --all --out " + (dir / "a_whole").string(), log), 0) << read_text(log);
+  ASSERT_EQ(analyze(seg2.string() + " " + part.string() + " " + carry.string() + " " + seg1.string() + " --all --out " +
+                        (dir / "a_segments").string(),
+                    log),
+            0)
+      << read_text(log);
+  io::Json a = summary(dir / "a_whole"), b = summary(dir / "a_segments");
+  EXPECT_EQ(at(a, {"frames_total"}), 9);
+  a["inputs"] = io::Json();
+  b["inputs"] = io::Json();
+  EXPECT_EQ(a.dump(), b.dump());
+  EXPECT_EQ(read_text(dir / "a_whole" / "flow_series.csv"), read_text(dir / "a_segments" / "flow_series.csv"));
+
+  // A missing middle segment is a gap, named; so is a file of another run.
+  EXPECT_EQ(analyze(part.string() + " " + seg2.string() + " --all --out " + (dir / "gap").string(), log), 1);
+  EXPECT_NE(read_text(log).find(seg2.string() + ": starts at step"), std::string::npos) << read_text(log);
+  EXPECT_NE(read_text(log).find("after a gap"), std::string::npos) << read_text(log);
+  const auto other = dir / "other.h5";
+  ASSERT_EQ(powderflow_run(demo + " -o " + other.string() + common + " --set run.duration=0.001 --set bulk.count=20", log), 0)
+      << read_text(log);
+  EXPECT_EQ(analyze(part.string() + " " + other.string() + " --all --out " + (dir / "other").string(), log), 1);
+  EXPECT_NE(read_text(log).find("not a segment of the same run"), std::string::npos) << read_text(log);
+  EXPECT_FALSE(fs::exists(dir / "gap" / "summary.json"));
+}
+
 TEST(AnalyzeCommand, RealLiggghtsDumpAndErrors) {
   const auto dir = scratch("errors");
   const std::string data = std::string(POWDERFLOW_SOURCE_DIR) + "/tests/data/liggghts/dump.tiny.gz";

@@ -81,6 +81,78 @@ TEST(ChuteRun, RestartInTheSameFileGivesTheUninterruptedTrajectory) {
   fs::remove_all(dir);
 }
 
+// Frames of `segment` equal the frames of `whole` from frame `offset` on, bit for bit.
+void expect_segment_of(const std::string& whole_path, std::size_t offset, const std::string& segment_path) {
+  const io::H5mdReader whole(whole_path), segment(segment_path);
+  ASSERT_EQ(whole.num_frames(), offset + segment.num_frames());
+  for (std::size_t k = 0; k < segment.num_frames(); ++k) {
+    const io::Frame fw = whole.read_frame(offset + k), fs = segment.read_frame(k);
+    EXPECT_EQ(fw.step, fs.step);
+    EXPECT_EQ(fw.time, fs.time);
+    EXPECT_TRUE(fw.particles.x == fs.particles.x) << "frame " << k;
+    EXPECT_TRUE(fw.particles.z == fs.particles.z) << "frame " << k;
+    EXPECT_TRUE(fw.particles.vx == fs.particles.vx) << "frame " << k;
+    EXPECT_TRUE(fw.particles.wy == fs.particles.wy) << "frame " << k;
+  }
+}
+
+// A run carried in pieces (segment files, or a checkpoint-only file taken to
+// another machine) is the uninterrupted run, and the source file is not touched.
+TEST(ChuteRun, SegmentsAndCheckpointFilesContinueTheUninterruptedTrajectory) {
+  omp_set_num_threads(1);
+  const fs::path dir = temp_dir();
+  io::Scene scene = tiny_run_scene();
+  scene.steady_tolerance = 0.9;  // steady after one window: the recorded time must carry over
+  scene.steady_blocks = 1;
+  RunOptions whole;
+  whole.output = (dir / "whole.h5").string();
+  whole.overwrite = true;
+  const RunSummary full = run_chute(scene, whole);
+  ASSERT_EQ(full.frames_in_file, 5u);
+  ASSERT_TRUE(full.steady_state_time);
+
+  io::Scene half_scene = scene;
+  half_scene.duration = 0.002;
+  RunOptions half;
+  half.output = (dir / "half.h5").string();
+  half.overwrite = true;
+  run_chute(half_scene, half);
+  const auto half_size = fs::file_size(half.output);
+
+  RunOptions segment;
+  segment.output = (dir / "segment.h5").string();
+  segment.restart_overrides = {"run.duration=0.004"};
+  const RunSummary rest = continue_chute_into(half.output, segment);
+  EXPECT_EQ(rest.flow_steps, 200);
+  EXPECT_EQ(rest.frames_in_file, 2u) << "t = 0.003, 0.004: the checkpoint's frame is in the source";
+  expect_segment_of(whole.output, 3, segment.output);
+  EXPECT_EQ(io::H5mdReader(segment.output).steady_state_time(), full.steady_state_time);
+  EXPECT_EQ(io::H5mdReader(half.output).num_frames(), 3u);
+  EXPECT_EQ(fs::file_size(half.output), half_size) << "the source is only read";
+
+  RunOptions carry;
+  carry.output = (dir / "checkpoint.h5").string();
+  carry.checkpoint_only = true;
+  const RunSummary carried = continue_chute_into(half.output, carry);
+  EXPECT_EQ(carried.flow_steps, 0);
+  EXPECT_EQ(carried.frames_in_file, 1u);
+  expect_segment_of(half.output, 2, carry.output);
+  RunOptions from_carry;
+  from_carry.output = (dir / "from_checkpoint.h5").string();
+  from_carry.restart_overrides = {"run.duration=0.004"};
+  continue_chute_into(carry.output, from_carry);
+  expect_segment_of(whole.output, 3, from_carry.output);
+
+  RunOptions onto_itself;
+  onto_itself.output = half.output;
+  onto_itself.overwrite = true;
+  EXPECT_THROW(continue_chute_into(half.output, onto_itself), std::runtime_error);
+  EXPECT_THROW(continue_chute_into(half.output, segment), std::runtime_error) << "exists, no overwrite";
+  expect_segment_of(whole.output, 3, segment.output);
+  EXPECT_EQ(fs::file_size(half.output), half_size);
+  fs::remove_all(dir);
+}
+
 TEST(ChuteRun, CommandLineRunAndRestart) {
   const fs::path dir = temp_dir();
   const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
