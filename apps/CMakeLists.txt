@@ -7,6 +7,7 @@ add_executable(powderflow
   cmd_export_liggghts.cpp
   cmd_export_vtk.cpp
   cmd_info.cpp
+  cmd_merge.cpp
   cmd_render.cpp
   cmd_run.cpp
   cmd_sweep.cpp

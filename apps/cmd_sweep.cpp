@@ -18,6 +18,8 @@ int cmd_sweep(const Args& args) {
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
+      "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after stopping a sweep: carry its cases to the\n"
+      "  next session or machine in DIR/case_*/carry, a few MB per case)\n"
       "A rerun with the same arguments skips finished cases and continues an interrupted one");
   std::string scene_path, vary, out, ingest;
   std::vector<std::string> overrides;
@@ -28,7 +30,8 @@ int cmd_sweep(const Args& args) {
                                                 "override a scene key in every case")(
       "threads", po::value(&threads)->default_value(1), "OpenMP threads per case")(
       "liggghts", "export every case as a LIGGGHTS deck (settled in our engine) instead of running it")(
-      "ingest", po::value(&ingest), "sweep folder made with --liggghts whose dumps to analyse");
+      "ingest", po::value(&ingest), "sweep folder made with --liggghts whose dumps to analyse")(
+      "park", "stop point: write each case's checkpoint and segment analysis into case/carry (no run)");
   const auto parsed = parse_options(args, opts, "scene", 1);
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
@@ -55,6 +58,12 @@ int cmd_sweep(const Args& args) {
     sweep::ingest_liggghts_cases(plan, cases);
   } else {
     sweep::write_plan(plan);
+    if (vm.count("park")) {
+      sweep::park_cases(plan, cases);
+      std::cout << "parked: commit " << plan.out.string() << "/case_*/carry, scene.ini, case.json and analysis/;\n"
+                << "the same sweep command continues them (here or on another machine)\n";
+      return 0;
+    }
     if (vm.count("liggghts")) {
       sweep::export_liggghts_cases(plan, cases);
       std::cout << "LIGGGHTS decks in " << plan.out.string() << "/case_*/in.scene\n"

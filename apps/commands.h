@@ -15,6 +15,7 @@ int cmd_check_scene(const Args& args);
 int cmd_export_liggghts(const Args& args);
 int cmd_export_vtk(const Args& args);
 int cmd_info(const Args& args);
+int cmd_merge(const Args& args);
 int cmd_render(const Args& args);
 int cmd_run(const Args& args);
 int cmd_sweep(const Args& args);

@@ -27,6 +27,8 @@ constexpr Command kCommands[] = {
      "ParaView files (.vtp/.pvd, contact network, XDMF sidecar) from a trajectory"},
     {"info", powderflow::apps::cmd_info,
      "summary of a trajectory: species, frames, steady state, checkpoint, scene"},
+    {"merge", powderflow::apps::cmd_merge,
+     "one analysis of a run from the analyses of its segments (runs carried across machines)"},
     {"render", powderflow::apps::cmd_render, "off-screen x-z snapshots (PNG) of trajectory frames"},
     {"run", powderflow::apps::cmd_run, "simulate a scene (fill, settle, chute flow) into an H5MD trajectory"},
     {"sweep", powderflow::apps::cmd_sweep,

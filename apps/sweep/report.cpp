@@ -274,10 +274,12 @@ viz::Series series(const std::string& label, const std::vector<Point>& pts, Esti
 
 // ---- snapshots ---------------------------------------------------------------------
 
-// The last frame of the case's trajectory (H5MD), or of its LIGGGHTS dump.
+// The last frame of the case's trajectory (H5MD; on a machine without it, the
+// carried checkpoint's), or of its LIGGGHTS dump.
 std::optional<io::Frame> last_frame(const Case& c) {
-  const fs::path h5 = c.dir / "run.h5", dump = c.dir / io::LiggghtsDeckOptions{}.dump_file;
-  if (fs::exists(h5)) {
+  const fs::path dump = c.dir / io::LiggghtsDeckOptions{}.dump_file;
+  for (const fs::path& h5 : {c.dir / "run.h5", c.dir / "carry" / "checkpoint.h5"}) {
+    if (!fs::exists(h5)) continue;
     const io::H5mdReader reader(h5.string());
     if (reader.num_frames() == 0) return std::nullopt;
     return reader.read_frame(reader.num_frames() - 1);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <iostream>
@@ -102,6 +103,32 @@ TrajectoryInfo inspect_trajectory(const fs::path& traj, const io::Scene& scene) 
   return {reader->has_checkpoint() ? TrajectoryState::kContinuable : TrajectoryState::kUnusable, last};
 }
 
+// A case carried between machines (docs/sweep.md "Carrying a case"):
+// case/carry/checkpoint.h5 (the state to continue from, one frame) and
+// case/carry/segment-STEP/ (the analysis of each trajectory segment parked or
+// finished, STEP = its first frame's step).
+fs::path carried_checkpoint(const Case& c) { return c.dir / "carry" / "checkpoint.h5"; }
+
+std::vector<fs::path> carried_segments(const Case& c) {
+  std::vector<fs::path> out;
+  const fs::path dir = c.dir / "carry";
+  if (!fs::is_directory(dir)) return out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_directory() && name.rfind("segment-", 0) == 0 && name.find(".partial") == std::string::npos) {
+      out.push_back(e.path());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string segment_name(std::int64_t first_step) {
+  char name[40];
+  std::snprintf(name, sizeof name, "segment-%012lld", static_cast<long long>(first_step));
+  return name;
+}
+
 bool analysed(const Case& c) {
   return fs::exists(c.dir / "analysis" / "summary.json") && fs::exists(c.dir / "case.json");
 }
@@ -128,6 +155,51 @@ void analyze_into(const Case& c, std::vector<std::string> args, std::optional<do
   cmd_analyze(args);
   fs::remove_all(final_dir);
   fs::rename(partial, final_dir);
+}
+
+// The analysis of this machine's trajectory segment into carry/segment-STEP/
+// (replaced if it exists: analysing the same file again gives the same folder),
+// without the per-particle coverage (the largest file; carried folders are committed).
+void analyze_segment(const Case& c, const fs::path& traj, std::optional<double> from) {
+  std::int64_t first_step = 0;
+  {
+    const io::H5mdReader reader(traj.string());
+    if (reader.num_frames() == 0) throw std::runtime_error(traj.string() + ": no frames");
+    first_step = reader.steps().front();
+  }
+  const fs::path final_dir = c.dir / "carry" / segment_name(first_step);
+  const fs::path partial = final_dir.string() + ".partial";
+  fs::remove_all(partial);
+  std::vector<std::string> args = {traj.string(), "--out", partial.string()};
+  if (from) args.insert(args.end(), {"--from", number_text(*from)});
+  cmd_analyze(args);
+  fs::remove(partial / "coverage_particles.csv");
+  fs::remove_all(final_dir);
+  fs::rename(partial, final_dir);
+}
+
+// case/analysis from the carried segments (powderflow merge).
+void merge_segments_into(const Case& c) {
+  const fs::path partial = c.dir / "analysis.partial", final_dir = c.dir / "analysis";
+  fs::remove_all(partial);
+  std::vector<std::string> args;
+  for (const auto& seg : carried_segments(c)) args.push_back(seg.string());
+  args.insert(args.end(), {"--out", partial.string()});
+  cmd_merge(args);
+  fs::remove_all(final_dir);
+  fs::rename(partial, final_dir);
+}
+
+// carry/checkpoint.h5 from the trajectory's last checkpoint, replaced atomically.
+void write_carried_checkpoint(const Case& c, const fs::path& traj) {
+  const fs::path target = carried_checkpoint(c), partial = target.string() + ".partial";
+  fs::create_directories(target.parent_path());
+  sim::RunOptions options;
+  options.output = partial.string();
+  options.overwrite = true;
+  options.checkpoint_only = true;
+  sim::continue_chute_into(traj.string(), options);
+  fs::rename(partial, target);
 }
 
 void write_case_info(const Case& c, const Plan& plan, io::Json run, bool steady, double from_time,
@@ -208,9 +280,14 @@ bool sets_run_length(const std::string& override_text) {
   return key == "run.duration" || key == "run.after_steady";
 }
 
+// with_run_length = false: the form two sweeps are compared in, which also
+// leaves out the scene's folder (a sweep folder moves with a clone to another
+// machine; the physics is checked per case against its trajectory or carried
+// checkpoint).
 io::Json plan_json(const Plan& plan, bool with_run_length) {
   io::Json j;
-  j["scene"] = fs::absolute(plan.scene_path).string();
+  j["scene"] = with_run_length ? fs::absolute(plan.scene_path).string()
+                               : fs::path(plan.scene_path).filename().string();
   j["key"] = plan.vary.key;
   for (const auto& v : plan.vary.value_texts) j["values"].push_back(v);
   j["overrides"] = io::Json::array();
@@ -270,10 +347,35 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
     fs::create_directories(c.dir);
     write_text(c.dir / "scene.ini", io::to_ini(c.scene));
     const fs::path traj = c.dir / "run.h5";
-    const TrajectoryInfo before = inspect_trajectory(traj, c.scene);
+    TrajectoryInfo before = inspect_trajectory(traj, c.scene);
     if (before.state == TrajectoryState::kComplete && analysed(c)) {
       log_line(plan.out, name + ": skipped (finished: trajectory complete, analysis present)");
       continue;
+    }
+    // No trajectory on this machine, but a carried checkpoint: continue from it
+    // into a new segment (or, if it is already the end, only merge).
+    const bool from_carry = (before.state == TrajectoryState::kMissing || before.state == TrajectoryState::kUnusable) &&
+                            fs::exists(carried_checkpoint(c));
+    if (from_carry) {
+      const TrajectoryInfo carried = inspect_trajectory(carried_checkpoint(c), c.scene);
+      if (carried.state == TrajectoryState::kComplete) {
+        if (!analysed(c)) {
+          if (carried_segments(c).empty()) {
+            throw std::runtime_error(carried_checkpoint(c).string() +
+                                     ": the carried run is complete but no segment analysis was carried with it");
+          }
+          merge_segments_into(c);
+          log_line(plan.out, name + ": analysed (merged its carried segments)");
+        } else {
+          log_line(plan.out, name + ": skipped (finished: carried to t = " + number_text(carried.last_time) +
+                                 " tau, analysis present)");
+        }
+        continue;
+      }
+      if (carried.state != TrajectoryState::kContinuable) {
+        throw std::runtime_error(carried_checkpoint(c).string() + ": holds no checkpoint to continue from");
+      }
+      before = carried;
     }
     io::Json run = io::Json::object();
     if (before.state != TrajectoryState::kComplete) {
@@ -282,12 +384,20 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
       options.progress = progress_printer(name);
       const auto t0 = std::chrono::steady_clock::now();
       sim::RunSummary s;
-      if (before.state == TrajectoryState::kContinuable) {
+      // The case's length, not the stored one: a longer window lengthens the run.
+      const std::vector<std::string> run_length = {"run.duration=" + number_text(c.scene.duration),
+                                                   "run.after_steady=" + number_text(c.scene.after_steady)};
+      if (from_carry) {
+        log_line(plan.out, name + ": continuing from carry/checkpoint.h5 (t = " + number_text(before.last_time) +
+                               " tau) into a new run.h5");
+        options.restart_overrides = run_length;
+        options.overwrite = true;  // none, or a segment killed before its first flush
+        s = sim::continue_chute_into(carried_checkpoint(c).string(), options);
+        run["action"] = "continued from the carried checkpoint";
+      } else if (before.state == TrajectoryState::kContinuable) {
         log_line(plan.out,
                  name + ": continuing from its checkpoint (t = " + number_text(before.last_time) + " tau)");
-        // The case's length, not the stored one: a longer window lengthens the run.
-        options.restart_overrides = {"run.duration=" + number_text(c.scene.duration),
-                                     "run.after_steady=" + number_text(c.scene.after_steady)};
+        options.restart_overrides = run_length;
         s = sim::continue_chute(traj.string(), options);
         run["action"] = "continued";
       } else {
@@ -316,11 +426,67 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
       last = reader.times().back();
     }
     const double half = 0.5 * (first + last);
-    analyze_into(c, {traj.string()}, steady_time ? std::nullopt : std::optional<double>(half));
-    write_case_info(
-        c, plan, run, steady_time.has_value(), steady_time.value_or(half),
-        steady_time ? "steady state recorded by the engine" : "last half of the run (no steady state)");
+    std::optional<double> from;  // unset: analyze's own rule (the recorded steady state)
+    if (!steady_time) from = half;
+    std::string rule =
+        steady_time ? "steady state recorded by the engine" : "last half of the run (no steady state)";
+    if (fs::exists(c.dir / "carry")) {
+      // A carried case: this trajectory is one segment of it; the analysis merges them all.
+      analyze_segment(c, traj, from);
+      write_carried_checkpoint(c, traj);
+      merge_segments_into(c);
+      rule += "; merged from " + std::to_string(carried_segments(c).size()) + " carried segment(s)";
+    } else {
+      analyze_into(c, {traj.string()}, from);
+    }
+    write_case_info(c, plan, run, steady_time.has_value(), steady_time.value_or(half), rule);
     log_line(plan.out, name + ": analysed");
+  }
+}
+
+void park_cases(const Plan& plan, const std::vector<Case>& cases) {
+  for (const auto& c : cases) {
+    const std::string name = c.dir.filename().string();
+    const fs::path traj = c.dir / "run.h5";
+    const TrajectoryInfo info = inspect_trajectory(traj, c.scene);
+    if (info.state == TrajectoryState::kMissing) {
+      log_line(plan.out, name + (fs::exists(carried_checkpoint(c)) ? ": already carried (no run.h5 here)"
+                                                                    : ": nothing to park (no run.h5)"));
+      continue;
+    }
+    if (info.state == TrajectoryState::kUnusable) {
+      log_line(plan.out, name + ": nothing to park (run.h5 has no checkpoint yet)");
+      continue;
+    }
+    std::optional<double> steady_time;
+    double last_frame_time = 0;
+    {
+      const io::H5mdReader reader(traj.string());
+      steady_time = reader.steady_state_time();
+      last_frame_time = reader.num_frames() > 0 ? reader.times().back() : 0.0;
+    }
+    fs::create_directories(c.dir / "carry");
+    // Only frames of the averaging window are worth carrying as an analysis.
+    const bool has_window = steady_time && last_frame_time >= *steady_time;
+    if (has_window) analyze_segment(c, traj, std::nullopt);
+    write_carried_checkpoint(c, traj);
+    std::string what = "parked at t = " + number_text(info.last_time) + " tau: carry/checkpoint.h5" +
+                       (has_window ? " and this segment's analysis" : " (no steady window yet: no analysis)");
+    if (info.state == TrajectoryState::kContinuable) {
+      // The next sweep continues from carry/checkpoint.h5 into a new run.h5,
+      // here or on another machine; this file is not needed any more.
+      std::int64_t first_step = 0;
+      {
+        const io::H5mdReader reader(traj.string());
+        first_step = reader.num_frames() > 0 ? reader.steps().front() : 0;
+      }
+      const fs::path kept = c.dir / (segment_name(first_step) + ".h5");
+      fs::rename(traj, kept);
+      what += "; run.h5 renamed " + kept.filename().string() + " (may be deleted)";
+    } else {
+      what += " (finished; run.h5 kept)";
+    }
+    log_line(plan.out, name + ": " + what + "; commit " + name + "/carry and scene.ini");
   }
 }
 

@@ -5,7 +5,9 @@
 //   DIR/sweep.json                 the plan (scene, key, values, overrides)
 //   DIR/sweep.log                  one line per case and action (ran, continued, skipped)
 //   DIR/case_<key>=<value>/        scene.ini (resolved), run.h5 or in.scene + data.scene,
-//                                  analysis/ (powderflow analyze output), case.json
+//                                  analysis/ (powderflow analyze output), case.json,
+//                                  carry/ (a case carried between machines: checkpoint.h5
+//                                  and segment-STEP/ analyses, see park_cases)
 //   DIR/report.html, DIR/report.md (+ DIR/figures/)
 #pragma once
 
@@ -56,6 +58,14 @@ void log_line(const std::filesystem::path& out, const std::string& message);
 // Runs (or continues from its checkpoint, or skips when finished) every case
 // and analyses it. threads: OpenMP threads.
 void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads);
+
+// --park: makes every case portable for the next session or machine: for a case
+// with a trajectory here, its last checkpoint goes to case/carry/checkpoint.h5
+// and, once in the averaging window, the trajectory's analysis to
+// case/carry/segment-STEP/; an unfinished run.h5 is renamed so the next sweep
+// continues from the carried checkpoint into a new segment. The sweep then
+// analyses a carried case by merging its segments (powderflow merge).
+void park_cases(const Plan& plan, const std::vector<Case>& cases);
 
 // --liggghts: each case settled in our engine and exported as a LIGGGHTS deck
 // (case/in.scene + data.scene), plus DIR/slurm_array.sh and DIR/run_all.sh.

@@ -250,6 +250,69 @@ TEST(Sweep, ALongerWindowLengthensAFinishedCaseInPlace) {
       << read_text(dir / "log4.txt");
 }
 
+// A case parked (--park), its trajectory gone (another machine: only carry/
+// and the case's small files committed), continued by the same sweep command
+// from the carried checkpoint and analysed by merging the segments: the same
+// means and errors as the case run at once.
+TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
+  const auto dir = scratch("carry");
+  const std::string base =
+      kScene + " --vary lubricant.number_ratio=0 " + kShort +
+      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1";
+  const std::string shorter = base + " --out " + (dir / "out").string() + " --set run.after_steady=0.015";
+  const std::string longer = base + " --out " + (dir / "out").string() + " --set run.after_steady=0.03";
+  ASSERT_EQ(sweep(shorter, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  // Under the longer window the case is unfinished: park it.
+  ASSERT_EQ(sweep(longer + " --park", dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
+  EXPECT_NE(read_text(dir / "log2.txt").find(kCase0 + ": parked at t = 0.015"), std::string::npos)
+      << read_text(dir / "log2.txt");
+  const fs::path case_dir = dir / "out" / kCase0;
+  ASSERT_TRUE(fs::exists(case_dir / "carry" / "checkpoint.h5"));
+  EXPECT_FALSE(fs::exists(case_dir / "run.h5"));
+  EXPECT_LT(fs::file_size(case_dir / "carry" / "checkpoint.h5"), 200000u);
+  // The other machine: no trajectory.
+  for (const auto& e : fs::directory_iterator(case_dir)) {
+    if (e.path().extension() == ".h5") fs::remove(e.path());
+  }
+  fs::remove_all(case_dir / "analysis");
+  ASSERT_EQ(sweep(longer, dir / "log3.txt"), 0) << read_text(dir / "log3.txt");
+  EXPECT_NE(read_text(dir / "log3.txt").find(kCase0 + ": continuing from carry/checkpoint.h5"), std::string::npos)
+      << read_text(dir / "log3.txt");
+
+  const std::string at_once = base + " --out " + (dir / "once").string() + " --set run.after_steady=0.03";
+  ASSERT_EQ(sweep(at_once, dir / "log4.txt"), 0) << read_text(dir / "log4.txt");
+  const io::Json carried = summary_of(case_dir), once = summary_of(dir / "once" / kCase0);
+  EXPECT_EQ(carried.find("tool")->as_string(), "powderflow merge");
+  EXPECT_NEAR(at(carried, {"window", "from_time"}), at(once, {"window", "from_time"}), 1e-12);
+  EXPECT_NEAR(at(carried, {"window", "to_time"}), 0.03, 1e-9);
+  for (const char* section : {"flow", "contacts", "kinetic_energy", "coverage"}) {
+    EXPECT_EQ(carried.find(section)->dump(), once.find(section)->dump()) << section;
+  }
+  // Finished and carried: the next run skips it, on this machine or without run.h5.
+  ASSERT_EQ(sweep(longer, dir / "log5.txt"), 0) << read_text(dir / "log5.txt");
+  EXPECT_NE(read_text(dir / "log5.txt").find(kCase0 + ": skipped (finished"), std::string::npos)
+      << read_text(dir / "log5.txt");
+  fs::remove(case_dir / "run.h5");
+  ASSERT_EQ(sweep(longer, dir / "log6.txt"), 0) << read_text(dir / "log6.txt");
+  EXPECT_NE(read_text(dir / "log6.txt").find(kCase0 + ": skipped (finished: carried to t = 0.03"), std::string::npos)
+      << read_text(dir / "log6.txt");
+  EXPECT_NE(read_text(dir / "out" / "report.md").find("fig3_snapshot_0.png"), std::string::npos)
+      << "the snapshot comes from the carried checkpoint";
+  // The sweep folder moved to another clone: the scene's folder differs, the plan is the same.
+  const fs::path moved = dir / "clone" / "examples";
+  fs::create_directories(moved);
+  fs::copy_file(kScene, moved / "demo.ini");
+  std::string moved_args = longer;
+  moved_args.replace(moved_args.find(kScene), kScene.size(), (moved / "demo.ini").string());
+  ASSERT_EQ(sweep(moved_args, dir / "log7.txt"), 0) << read_text(dir / "log7.txt");
+  EXPECT_NE(read_text(dir / "log7.txt").find(kCase0 + ": skipped (finished"), std::string::npos)
+      << read_text(dir / "log7.txt");
+  fs::copy_file(kScene, moved / "other.ini");
+  moved_args.replace(moved_args.find("demo.ini"), 8, "other.ini");
+  EXPECT_NE(sweep(moved_args, dir / "log8.txt"), 0);
+  EXPECT_NE(read_text(dir / "log8.txt").find("holds another sweep"), std::string::npos) << read_text(dir / "log8.txt");
+}
+
 TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   ASSERT_EQ(status_, 0);
   const fs::path dir = scratch("resume"), killed = dir / "out";

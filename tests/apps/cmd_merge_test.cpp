@@ -1,0 +1,160 @@
+// End-to-end: a demo run carried in segment files (one through a
+// checkpoint-only copy), each segment analysed on its own, merged by
+// `powderflow merge`, against one analysis of the uninterrupted run.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "io/json.h"
+
+namespace powderflow {
+namespace {
+
+namespace fs = std::filesystem;
+
+int shell(const std::string& cmd, const fs::path& log) {
+  const int status = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int powderflow(const std::string& args, const fs::path& log) {
+  return shell(std::string(POWDERFLOW_BINARY) + " " + args, log);
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+io::Json summary(const fs::path& dir) { return io::Json::parse(read_text(dir / "summary.json"), "summary.json"); }
+
+// Numeric cells of a CSV keyed by its first `key_columns` cells (numbers to 1e-6).
+std::map<std::string, std::vector<double>> csv_rows(const fs::path& path, int key_columns) {
+  std::map<std::string, std::vector<double>> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    std::string key;
+    std::vector<double> values;
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      if (static_cast<int>(c) < key_columns) {
+        // Bin edges rounded: 2.8e-17 and 0 are the same edge.
+        char* end = nullptr;
+        const double v = std::strtod(cells[c].c_str(), &end);
+        key += (end == cells[c].c_str() ? cells[c] : std::to_string(std::llround(v * 1e6))) + "|";
+      } else {
+        values.push_back(cells[c].empty() ? NAN : std::stod(cells[c]));
+      }
+    }
+    rows[key] = values;
+  }
+  return rows;
+}
+
+// Means of the merge equal those of the whole run's analysis (weighted means of
+// means are the mean; the files carry 10 digits).
+void expect_same_means(const fs::path& whole, const fs::path& merged, const std::string& name, int key_columns,
+                       const std::vector<std::size_t>& mean_columns) {
+  const auto a = csv_rows(whole / name, key_columns), b = csv_rows(merged / name, key_columns);
+  ASSERT_EQ(a.size(), b.size()) << name;
+  for (const auto& [key, va] : a) {
+    const auto it = b.find(key);
+    ASSERT_NE(it, b.end()) << name << ": row " << key;
+    for (const auto c : mean_columns) {
+      if (std::isnan(va[c])) {
+        EXPECT_TRUE(std::isnan(it->second[c])) << name << " row " << key << " column " << c;
+      } else {
+        EXPECT_NEAR(va[c], it->second[c], 1e-9 * (1 + std::abs(va[c]))) << name << " row " << key << " column " << c;
+      }
+    }
+  }
+}
+
+TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
+  const fs::path dir = fs::temp_directory_path() / "powderflow_merge_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto log = dir / "log";
+  const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+  const std::string common = " --quiet --set fill.settle_time=0.001 --set run.output_interval=0.0005";
+  const auto path = [&](const char* name) { return (dir / name).string(); };
+  ASSERT_EQ(powderflow("run " + demo + " -o " + path("whole.h5") + common + " --set run.duration=0.004", log), 0)
+      << read_text(log);
+  ASSERT_EQ(powderflow("run " + demo + " -o " + path("part.h5") + common + " --set run.duration=0.0015", log), 0)
+      << read_text(log);
+  ASSERT_EQ(powderflow("run --quiet --restart " + path("part.h5") + " -o " + path("seg1.h5") +
+                           " --set run.duration=0.003",
+                       log),
+            0)
+      << read_text(log);
+  ASSERT_EQ(powderflow("run --quiet --restart " + path("seg1.h5") + " -o " + path("carry.h5") + " --checkpoint-only",
+                       log),
+            0)
+      << read_text(log);
+  ASSERT_EQ(powderflow("run --quiet --restart " + path("carry.h5") + " -o " + path("seg2.h5") +
+                           " --set run.duration=0.004",
+                       log),
+            0)
+      << read_text(log);
+  for (const char* name : {"whole", "part", "seg1", "seg2"}) {
+    ASSERT_EQ(powderflow(std::string("analyze ") + path(name) + ".h5 --all -o " + path(name) + "_a", log), 0)
+        << read_text(log);
+  }
+  ASSERT_EQ(powderflow("merge " + path("seg2_a") + " " + path("part_a") + " " + path("seg1_a") + " -o " +
+                           path("merged"),
+                       log),
+            0)
+      << read_text(log);
+
+  // Scalars: recomputed from the concatenated instants, so identical.
+  const io::Json a = summary(dir / "whole_a"), m = summary(dir / "merged");
+  EXPECT_EQ(m.find("instants")->as_number(), 9);
+  EXPECT_EQ(m.find("frames_total")->as_number(), a.find("frames_total")->as_number());
+  for (const char* section : {"contacts", "coverage", "flow", "kinetic_energy", "coordination_mean"}) {
+    EXPECT_EQ(a.find(section)->dump(), m.find(section)->dump()) << section;
+  }
+  EXPECT_EQ(a.find("window")->find("travel_d_p")->dump(), m.find("window")->find("travel_d_p")->dump());
+  for (const char* name : {"instants.csv", "flow_series.csv", "contacts.csv", "coverage_series.csv",
+                           "coverage_particles.csv", "kinetic_energy.csv"}) {
+    EXPECT_EQ(read_text(dir / "whole_a" / name), read_text(dir / "merged" / name)) << name;
+  }
+  // Profiles, histogram, coordination: weighted means.
+  expect_same_means(dir / "whole_a", dir / "merged", "profiles.csv", 1,
+                    {2, 4, 5, 7, 8, 10, 11, 13, 14, 16, 17, 19, 20, 22, 23, 25});
+  expect_same_means(dir / "whole_a", dir / "merged", "coverage_histogram.csv", 2, {0});
+  expect_same_means(dir / "whole_a", dir / "merged", "coordination.csv", 3, {0});
+
+  // Refusals, each naming what is wrong.
+  EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg2_a") + " -o " + path("gap"), log), 1);
+  EXPECT_NE(read_text(log).find("after a gap"), std::string::npos) << read_text(log);
+  EXPECT_EQ(powderflow("merge " + path("seg1_a") + " " + path("seg1_a") + " -o " + path("twice"), log), 1);
+  EXPECT_NE(read_text(log).find("the analyses overlap"), std::string::npos) << read_text(log);
+  ASSERT_EQ(powderflow("analyze " + path("seg1.h5") + " --all --bin-width 0.2 -o " + path("seg1_coarse"), log), 0);
+  EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg1_coarse") + " -o " + path("mixed"), log), 1);
+  EXPECT_NE(read_text(log).find("settings.bin_width"), std::string::npos) << read_text(log);
+  const std::string before = read_text(dir / "merged" / "summary.json");
+  EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg1_a") + " -o " + path("merged"), log), 1);
+  EXPECT_NE(read_text(log).find("exists; pass --force"), std::string::npos) << read_text(log);
+  EXPECT_EQ(read_text(dir / "merged" / "summary.json"), before) << "an existing output is never touched";
+  fs::remove(dir / "part_a" / "instants.csv");
+  EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg1_a") + " -o " + path("old"), log), 1);
+  EXPECT_NE(read_text(log).find("instants.csv: missing"), std::string::npos) << read_text(log);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace powderflow
