@@ -84,13 +84,15 @@ bool InstantTable::has(const std::string& column) const {
   return std::find(columns.begin(), columns.end(), column) != columns.end();
 }
 
-BlockEstimate InstantTable::estimate(const std::string& column) const {
+BlockEstimate InstantTable::estimate(const std::string& column) const { return estimate(column, 0, values.size()); }
+
+BlockEstimate InstantTable::estimate(const std::string& column, std::size_t first, std::size_t last) const {
   const auto it = std::find(columns.begin(), columns.end(), column);
   if (it == columns.end()) return {};
   const auto k = static_cast<std::size_t>(it - columns.begin());
   BlockAverager avg;
-  for (const auto& r : values) {
-    if (!std::isnan(r[k])) avg.add(r[k]);
+  for (std::size_t r = first; r < std::min(last, values.size()); ++r) {
+    if (!std::isnan(values[r][k])) avg.add(values[r][k]);
   }
   return avg.estimate();
 }
@@ -239,6 +241,22 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table, const s
       table.estimate("mean_velocity_bulk").mean * (table.time.empty() ? 0.0 : table.time.back() - table.time.front());
   summary["kinetic_energy"]["translational"] = est("ke_translational");
   summary["kinetic_energy"]["rotational"] = est("ke_rotational");
+  // Stationarity: the means of the window's two halves. A flow still drifting
+  // toward its steady state shows a difference of several standard errors
+  // (|z| > 3: the window's mean is not the steady value; docs/analysis.md).
+  const std::size_t half = table.values.size() / 2;
+  for (const char* key : {"flow_rate_bulk", "thickness", "n_pp", "n_pl", "n_ll", "coverage_mean"}) {
+    if (!table.has(key) || half < 2) continue;
+    const BlockEstimate a = table.estimate(key, 0, half), b = table.estimate(key, half, table.values.size());
+    io::Json j;
+    j["first_half"]["mean"] = a.mean;
+    j["first_half"]["std_error"] = a.std_error;
+    j["second_half"]["mean"] = b.mean;
+    j["second_half"]["std_error"] = b.std_error;
+    const double spread = std::hypot(a.std_error, b.std_error);
+    j["z"] = spread > 0 ? (b.mean - a.mean) / spread : (b.mean == a.mean ? 0.0 : NAN);
+    summary["stationarity"][key] = j;
+  }
   if (reference) {
     const auto q = table.estimate("flow_rate_bulk");
     const auto [q0, q0_err] = reference_flow_rate(*reference);

@@ -41,6 +41,8 @@ struct InstantTable {
   void add_row(double t, std::int64_t s, const std::vector<std::pair<std::string, double>>& row);
   bool has(const std::string& column) const;
   analysis::BlockEstimate estimate(const std::string& column) const;  // NaN cells skipped
+  // Over rows [first, last) only.
+  analysis::BlockEstimate estimate(const std::string& column, std::size_t first, std::size_t last) const;
   double sum(const std::string& column) const;
   double mean_interval() const;  // tau between instants; 0 for one instant
 
@@ -57,8 +59,9 @@ std::string pair_key(int a, int b);
 const std::vector<std::pair<int, int>>& species_pairs();
 
 // Adds the time-averaged sections of summary.json from the table: contacts,
-// coordination_mean, coverage, flow, kinetic_energy, window.travel_d_p and,
-// with a reference run (folder or summary.json), flow_rate_ratio.
+// coordination_mean, coverage, flow, kinetic_energy, window.travel_d_p,
+// stationarity (the window's halves compared) and, with a reference run
+// (folder or summary.json), flow_rate_ratio.
 void add_summary_estimates(io::Json& summary, const InstantTable& table, const std::vector<double>& gap_tolerances,
                            const std::optional<std::string>& reference);
 

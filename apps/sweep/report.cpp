@@ -220,6 +220,15 @@ std::string fmt(const Estimate& e, int digits = 3) {
   return fmt(e.mean, digits) + (std::isfinite(e.err) ? " ± " + fmt(e.err, 2) : "");
 }
 
+// "first → second (z)" of a summary's stationarity entry, "–" without one.
+std::string halves_text(const io::Json& summary, const char* key) {
+  const double a = number_at(summary, {"stationarity", key, "first_half", "mean"}),
+               b = number_at(summary, {"stationarity", key, "second_half", "mean"}),
+               z = number_at(summary, {"stationarity", key, "z"});
+  if (!std::isfinite(a) || !std::isfinite(b)) return "–";
+  return fmt(a, 4) + " → " + fmt(b, 4) + " (" + (std::isfinite(z) ? fmt(z, 2) : std::string("–")) + ")";
+}
+
 // ---- per-case numbers --------------------------------------------------------------
 
 struct Point {
@@ -414,8 +423,8 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
   // Results per case.
   heading("## Results per case");
   {
-    Table t{{x_name, "bulk", "lubricant", "window (τ)", "steady", "⟨Q_p⟩ (d_p³/τ)", "⟨Q_p⟩/⟨Q_p0⟩",
-             "thickness (d_p)", "⟨n_pp⟩", "⟨n_pl⟩", "⟨n_ll⟩"},
+    Table t{{x_name, "bulk", "lubricant", "window (τ)", "steady", "⟨Q_p⟩ (d_p³/τ)", "⟨Q_p⟩ halves (z)",
+             "⟨Q_p⟩/⟨Q_p0⟩", "thickness (d_p)", "⟨n_pp⟩", "⟨n_pl⟩", "⟨n_ll⟩"},
             {}};
     for (const auto& p : pts) {
       const auto& r = *p.r;
@@ -424,10 +433,29 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
                         fmt(number_at(r.summary, {"window", "from_time"})) + " – " +
                             fmt(number_at(r.summary, {"window", "to_time"})) + " (" +
                             fmt(number_at(r.summary, {"instants"})) + " instants)",
-                        r.steady ? "yes" : "no (last half)", fmt(p.q), base ? fmt(p.ratio) : "–",
-                        fmt(p.thickness), fmt(p.n_pp), fmt(p.n_pl), fmt(p.n_ll)});
+                        r.steady ? "yes" : "no (last half)", fmt(p.q), halves_text(r.summary, "flow_rate_bulk"),
+                        base ? fmt(p.ratio) : "–", fmt(p.thickness), fmt(p.n_pp), fmt(p.n_pl), fmt(p.n_ll)});
     }
     table(std::move(t));
+    std::string drifting;
+    for (const auto& r : results) {
+      for (const char* key : {"flow_rate_bulk", "n_pl"}) {
+        const double z = number_at(r.summary, {"stationarity", key, "z"});
+        if (std::abs(z) > 3) {
+          drifting += std::string(drifting.empty() ? "" : "; ") + x_name + " = " + r.c->value_text + " (" +
+                      (std::string(key) == "n_pl" ? "⟨n_pl⟩" : "⟨Q_p⟩") + " " +
+                      fmt(number_at(r.summary, {"stationarity", key, "first_half", "mean"}), 4) + " → " +
+                      fmt(number_at(r.summary, {"stationarity", key, "second_half", "mean"}), 4) + ", z = " +
+                      fmt(z, 2) + ")";
+        }
+      }
+    }
+    para(drifting.empty()
+             ? "Stationarity: in every case the two halves of the window agree within 3 standard errors "
+               "(⟨Q_p⟩ and ⟨n_pl⟩; docs/analysis.md)."
+             : "**Drifting:** the two halves of the window differ by more than 3 standard errors in " + drifting +
+                   ": the flow is still changing, so the window's mean is not its steady value (a longer "
+                   "run, or a later window, is needed; docs/analysis.md \"Stationarity\").");
   }
 
   heading("## Steady state: kinetic energy");

@@ -173,6 +173,55 @@ TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
   EXPECT_NEAR(at(s, {"flow", "flow_rate_bulk", "mean"}), q, 1e-12 * q);
 }
 
+// A flow that speeds up over the window is not stationary: its halves differ
+// by many standard errors; the constant contact count gives z = 0.
+TEST(AnalyzeCommand, StationarityComparesTheWindowsHalves) {
+  const auto dir = scratch("stationarity");
+  io::Frame f;
+  f.box.lo = {0, 0, 0};
+  f.box.hi = {4, 4, 3};
+  f.box.periodic = {true, true, false};
+  f.has_angular_velocity = false;
+  auto& p = f.particles;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int l = 0; l < 3; ++l) {
+        const std::size_t k = p.size();
+        p.resize(k + 1);
+        p.id[k] = static_cast<std::int64_t>(k);
+        p.species[k] = io::kBulk;
+        p.radius[k] = 0.5005;
+        p.mass[k] = 1.0;
+        p.x[k] = i + 0.5;
+        p.y[k] = j + 0.5;
+        p.z[k] = l + 0.5;
+      }
+  const auto write = [&](const fs::path& path, double ramp) {
+    io::H5mdWriter writer(path.string(), io::Scene{}, f, {});
+    for (int k = 0; k < 64; ++k) {
+      f.step = 1000 * k;
+      f.time = 0.01 * k;
+      for (auto& v : p.vx) v = 0.5 + ramp * k;
+      writer.append(f);
+    }
+    writer.close();
+  };
+  write(dir / "ramp.h5", 0.01);
+  write(dir / "steady.h5", 0.0);
+  ASSERT_EQ(analyze((dir / "ramp.h5").string() + " --all --out " + (dir / "ramp").string(), dir / "log"), 0)
+      << read_text(dir / "log");
+  ASSERT_EQ(analyze((dir / "steady.h5").string() + " --all --out " + (dir / "steady").string(), dir / "log"), 0)
+      << read_text(dir / "log");
+  const auto ramp = summary(dir / "ramp"), steady = summary(dir / "steady");
+  // Halves of v_x = 0.5 + 0.01 k: means 0.655 and 0.975 (k = 0..31, 32..63).
+  const double q_per_v = 48 * 4.0 / 3 * kPi * std::pow(0.5005, 3) / 4;
+  EXPECT_NEAR(at(ramp, {"stationarity", "flow_rate_bulk", "first_half", "mean"}), 0.655 * q_per_v, 1e-9);
+  EXPECT_NEAR(at(ramp, {"stationarity", "flow_rate_bulk", "second_half", "mean"}), 0.975 * q_per_v, 1e-9);
+  EXPECT_GT(at(ramp, {"stationarity", "flow_rate_bulk", "z"}), 3);
+  EXPECT_EQ(at(ramp, {"stationarity", "n_pp", "z"}), 0);
+  EXPECT_EQ(at(steady, {"stationarity", "flow_rate_bulk", "z"}), 0);
+}
+
 int powderflow_run(const std::string& args, const fs::path& log) {
   const std::string cmd = std::string(POWDERFLOW_BINARY) + " run " + args + " --quiet > " + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());

@@ -157,6 +157,10 @@ TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   EXPECT_FALSE(fs::exists(out() / "figures" / "fig3_snapshot_10.png"));
   // 0.04 tau of flow is far from steady: the report must say so.
   EXPECT_NE(md.find("**Not steady:**"), std::string::npos);
+  // ... and the flow, accelerating from rest, is faster in the second half of the window.
+  EXPECT_NE(md.find("⟨Q_p⟩ halves (z)"), std::string::npos);
+  EXPECT_NE(md.find("**Drifting:**"), std::string::npos);
+  EXPECT_GT(at(summary_of(out() / kCase0), {"stationarity", "flow_rate_bulk", "z"}), 3);
   // Lubricant counts are N_r x 24 bulk particles (the scene).
   EXPECT_NE(md.find("| 10 | 24 | 240 |"), std::string::npos);
   EXPECT_NE(md.find("| 100 | 24 | 2400 |"), std::string::npos);
