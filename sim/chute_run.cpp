@@ -199,24 +199,27 @@ RunSummary run_chute(const io::Scene& scene, const RunOptions& options) {
 
 namespace {
 
+// The scene stored in `path` (with the restart's overrides) and the engine
+// rebuilt from its last checkpoint, reported.
 struct Restart {
   io::Scene scene;
-  io::Checkpoint checkpoint;
+  Engine engine;
 };
 
-Restart read_restart(const std::string& path, const RunOptions& options) {
+Restart restart_from(const std::string& path, const RunOptions& options) {
   const io::H5mdReader reader(path);
   // The resolved text holds every key, overrides of the original run included.
   const io::SceneRecord& record = reader.scene();
-  return {io::parse_scene(record.resolved, record.source, options.restart_overrides), reader.read_checkpoint()};
-}
-
-void report_restart(const Engine& engine, const std::string& path, const RunOptions& options) {
-  if (!options.info) return;
-  std::ostringstream line;
-  line << "restart from the checkpoint at step " << engine.step_count() << " (t = " << engine.time()
-       << " tau) of " << path;
-  options.info(line.str());
+  io::Scene scene = io::parse_scene(record.resolved, record.source, options.restart_overrides);
+  Engine engine = Engine::from_checkpoint(scene, reader.read_checkpoint());
+  if (options.info) {
+    std::ostringstream line;
+    line << "restart from the checkpoint at step " << engine.step_count() << " (t = " << engine.time()
+         << " tau) of " << path;
+    options.info(line.str());
+  }
+  report_startup(engine, scene, options);
+  return {std::move(scene), std::move(engine)};
 }
 
 }  // namespace
@@ -224,11 +227,9 @@ void report_restart(const Engine& engine, const std::string& path, const RunOpti
 RunSummary continue_chute(const std::string& path, const RunOptions& options) {
   const auto t_start = Clock::now();
   RunSummary summary;
-  const Restart restart = read_restart(path, options);
+  Restart restart = restart_from(path, options);
   const io::Scene& scene = restart.scene;
-  Engine engine = Engine::from_checkpoint(scene, restart.checkpoint);
-  report_restart(engine, path, options);
-  report_startup(engine, scene, options);
+  Engine& engine = restart.engine;
   io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
   io::H5mdWriter writer = io::H5mdWriter::open_append(path, wopt);
   double stepping_seconds = 0.0;
@@ -244,11 +245,9 @@ RunSummary continue_chute_into(const std::string& source, const RunOptions& opti
                              "continue it in place");
   }
   RunSummary summary;
-  const Restart restart = read_restart(source, options);
+  Restart restart = restart_from(source, options);
   const io::Scene& scene = restart.scene;
-  Engine engine = Engine::from_checkpoint(scene, restart.checkpoint);
-  report_restart(engine, source, options);
-  report_startup(engine, scene, options);
+  Engine& engine = restart.engine;
   io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
   wopt.overwrite = options.overwrite;
   const io::Frame start = engine.frame();

@@ -128,8 +128,8 @@ TEST(AnalyzeCommand, SteadyWindowContactsAndFlowRateOfALattice) {
   EXPECT_NE(read_text(dir / "log4").find("--to before the start"), std::string::npos) << read_text(dir / "log4");
 }
 
-TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
-  const auto dir = scratch("h5md");
+// One frame of the 4 x 4 x 3 lattice of bulk spheres (radius 0.5005, pitch 1, at rest).
+io::Frame lattice_frame() {
   io::Frame f;
   f.box.lo = {0, 0, 0};
   f.box.hi = {4, 4, 3};
@@ -148,8 +148,15 @@ TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
         p.x[k] = i + 0.5;
         p.y[k] = j + 0.5;
         p.z[k] = l + 0.5;
-        p.vx[k] = 0.5;
       }
+  return f;
+}
+
+TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
+  const auto dir = scratch("h5md");
+  io::Frame f = lattice_frame();
+  auto& p = f.particles;
+  for (auto& v : p.vx) v = 0.5;
   const auto path = dir / "run.h5";
   {
     io::H5mdWriter writer(path.string(), io::Scene{}, f, {});
@@ -177,25 +184,8 @@ TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
 // by many standard errors; the constant contact count gives z = 0.
 TEST(AnalyzeCommand, StationarityComparesTheWindowsHalves) {
   const auto dir = scratch("stationarity");
-  io::Frame f;
-  f.box.lo = {0, 0, 0};
-  f.box.hi = {4, 4, 3};
-  f.box.periodic = {true, true, false};
-  f.has_angular_velocity = false;
+  io::Frame f = lattice_frame();
   auto& p = f.particles;
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j)
-      for (int l = 0; l < 3; ++l) {
-        const std::size_t k = p.size();
-        p.resize(k + 1);
-        p.id[k] = static_cast<std::int64_t>(k);
-        p.species[k] = io::kBulk;
-        p.radius[k] = 0.5005;
-        p.mass[k] = 1.0;
-        p.x[k] = i + 0.5;
-        p.y[k] = j + 0.5;
-        p.z[k] = l + 0.5;
-      }
   const auto write = [&](const fs::path& path, double ramp) {
     io::H5mdWriter writer(path.string(), io::Scene{}, f, {});
     for (int k = 0; k < 64; ++k) {

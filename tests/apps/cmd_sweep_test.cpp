@@ -223,17 +223,25 @@ TEST_F(TinySweep, OpensInHeadlessChromiumAndABrokenImageFails) {
 // Kill the sweep once the first case is analysed and the second has a
 // checkpoint; the rerun must skip the first, continue the second, and end with
 // the summaries of the uninterrupted sweep.
+// One N_r = 0 case, steady at once, into DIR/out: with a 0.015 tau window
+// (shorter) and then a 0.03 tau one (longer).
+struct WindowSweeps {
+  explicit WindowSweeps(const fs::path& dir)
+      : base(kScene + " --vary lubricant.number_ratio=0 " + kShort +
+             " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"),
+        shorter(base + " --out " + (dir / "out").string() + " --set run.after_steady=0.015"),
+        longer(base + " --out " + (dir / "out").string() + " --set run.after_steady=0.03") {}
+  std::string base, shorter, longer;
+};
+
 // A longer run.after_steady continues a finished case from its checkpoint
 // (in place, the same trajectory as a case run that long at once); any other
 // change of the physics is refused.
 TEST(Sweep, ALongerWindowLengthensAFinishedCaseInPlace) {
   const auto dir = scratch("lengthen");
-  const std::string base =
-      kScene + " --vary lubricant.number_ratio=0 " + kShort +
-      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1";
-  const std::string shorter = base + " --out " + (dir / "out").string() + " --set run.after_steady=0.015";
-  const std::string longer = base + " --out " + (dir / "out").string() + " --set run.after_steady=0.03";
-  ASSERT_EQ(sweep(shorter, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  const WindowSweeps w(dir);
+  const std::string &base = w.base, &longer = w.longer;
+  ASSERT_EQ(sweep(w.shorter, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
   ASSERT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "to_time"}), 0.015, 1e-9);
   ASSERT_EQ(sweep(longer, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
   EXPECT_NE(read_text(dir / "log2.txt").find(kCase0 + ": continuing from its checkpoint"), std::string::npos)
@@ -260,12 +268,9 @@ TEST(Sweep, ALongerWindowLengthensAFinishedCaseInPlace) {
 // means and errors as the case run at once.
 TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
   const auto dir = scratch("carry");
-  const std::string base =
-      kScene + " --vary lubricant.number_ratio=0 " + kShort +
-      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1";
-  const std::string shorter = base + " --out " + (dir / "out").string() + " --set run.after_steady=0.015";
-  const std::string longer = base + " --out " + (dir / "out").string() + " --set run.after_steady=0.03";
-  ASSERT_EQ(sweep(shorter, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  const WindowSweeps w(dir);
+  const std::string &base = w.base, &longer = w.longer;
+  ASSERT_EQ(sweep(w.shorter, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
   // Under the longer window the case is unfinished: park it.
   ASSERT_EQ(sweep(longer + " --park", dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
   EXPECT_NE(read_text(dir / "log2.txt").find(kCase0 + ": parked at t = 0.015"), std::string::npos)

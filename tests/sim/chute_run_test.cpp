@@ -43,42 +43,13 @@ io::Scene tiny_run_scene() {
   return s;
 }
 
-void expect_same_frames(const std::string& a_path, const std::string& b_path) {
-  const io::H5mdReader a(a_path), b(b_path);
-  ASSERT_EQ(a.num_frames(), b.num_frames());
-  for (std::size_t k = 0; k < a.num_frames(); ++k) {
-    const io::Frame fa = a.read_frame(k), fb = b.read_frame(k);
-    EXPECT_EQ(fa.step, fb.step);
-    EXPECT_TRUE(fa.particles.x == fb.particles.x) << "frame " << k;
-    EXPECT_TRUE(fa.particles.z == fb.particles.z) << "frame " << k;
-    EXPECT_TRUE(fa.particles.vx == fb.particles.vx) << "frame " << k;
-    EXPECT_TRUE(fa.particles.wy == fb.particles.wy) << "frame " << k;
-  }
-}
-
-TEST(ChuteRun, RestartInTheSameFileGivesTheUninterruptedTrajectory) {
-  omp_set_num_threads(1);
-  const fs::path dir = temp_dir();
-  const io::Scene scene = tiny_run_scene();
-  RunOptions whole;
-  whole.output = (dir / "whole.h5").string();
-  whole.overwrite = true;
-  const RunSummary full = run_chute(scene, whole);
-  EXPECT_EQ(full.frames_in_file, 5u);  // t = 0, 0.001, ..., 0.004
-
-  io::Scene half_scene = scene;
-  half_scene.duration = 0.002;
-  RunOptions half;
-  half.output = (dir / "half.h5").string();
-  half.overwrite = true;
-  run_chute(half_scene, half);
-  RunOptions more;
-  more.restart_overrides = {"run.duration=0.004"};
-  const RunSummary rest = continue_chute(half.output, more);
-  EXPECT_EQ(rest.flow_steps, 200);
-  EXPECT_EQ(rest.frames_in_file, 5u);
-  expect_same_frames(whole.output, half.output);
-  fs::remove_all(dir);
+// A new run of `scene` for `duration` tau of flow into `path` (replaced).
+RunSummary run_for(io::Scene scene, double duration, const std::string& path) {
+  scene.duration = duration;
+  RunOptions options;
+  options.output = path;
+  options.overwrite = true;
+  return run_chute(scene, options);
 }
 
 // Frames of `segment` equal the frames of `whole` from frame `offset` on, bit for bit.
@@ -96,6 +67,26 @@ void expect_segment_of(const std::string& whole_path, std::size_t offset, const 
   }
 }
 
+void expect_same_frames(const std::string& a_path, const std::string& b_path) {
+  expect_segment_of(a_path, 0, b_path);
+}
+
+TEST(ChuteRun, RestartInTheSameFileGivesTheUninterruptedTrajectory) {
+  omp_set_num_threads(1);
+  const fs::path dir = temp_dir();
+  const io::Scene scene = tiny_run_scene();
+  const std::string whole = (dir / "whole.h5").string(), half = (dir / "half.h5").string();
+  EXPECT_EQ(run_for(scene, scene.duration, whole).frames_in_file, 5u);  // t = 0, 0.001, ..., 0.004
+  run_for(scene, 0.002, half);
+  RunOptions more;
+  more.restart_overrides = {"run.duration=0.004"};
+  const RunSummary rest = continue_chute(half, more);
+  EXPECT_EQ(rest.flow_steps, 200);
+  EXPECT_EQ(rest.frames_in_file, 5u);
+  expect_same_frames(whole, half);
+  fs::remove_all(dir);
+}
+
 // A run carried in pieces (segment files, or a checkpoint-only file taken to
 // another machine) is the uninterrupted run, and the source file is not touched.
 TEST(ChuteRun, SegmentsAndCheckpointFilesContinueTheUninterruptedTrajectory) {
@@ -104,19 +95,13 @@ TEST(ChuteRun, SegmentsAndCheckpointFilesContinueTheUninterruptedTrajectory) {
   io::Scene scene = tiny_run_scene();
   scene.steady_tolerance = 0.9;  // steady after one window: the recorded time must carry over
   scene.steady_blocks = 1;
-  RunOptions whole;
+  RunOptions whole, half;
   whole.output = (dir / "whole.h5").string();
-  whole.overwrite = true;
-  const RunSummary full = run_chute(scene, whole);
+  half.output = (dir / "half.h5").string();
+  const RunSummary full = run_for(scene, scene.duration, whole.output);
   ASSERT_EQ(full.frames_in_file, 5u);
   ASSERT_TRUE(full.steady_state_time);
-
-  io::Scene half_scene = scene;
-  half_scene.duration = 0.002;
-  RunOptions half;
-  half.output = (dir / "half.h5").string();
-  half.overwrite = true;
-  run_chute(half_scene, half);
+  run_for(scene, 0.002, half.output);
   const auto half_size = fs::file_size(half.output);
 
   RunOptions segment;
