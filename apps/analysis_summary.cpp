@@ -84,7 +84,9 @@ bool InstantTable::has(const std::string& column) const {
   return std::find(columns.begin(), columns.end(), column) != columns.end();
 }
 
-BlockEstimate InstantTable::estimate(const std::string& column) const { return estimate(column, 0, values.size()); }
+BlockEstimate InstantTable::estimate(const std::string& column) const {
+  return estimate(column, 0, values.size());
+}
 
 BlockEstimate InstantTable::estimate(const std::string& column, std::size_t first, std::size_t last) const {
   const auto it = std::find(columns.begin(), columns.end(), column);
@@ -132,7 +134,8 @@ void InstantTable::write_csv(const fs::path& path) const {
 
 InstantTable InstantTable::from_csv(const Csv& csv) {
   if (csv.header.size() < 2 || csv.header[0] != "time" || csv.header[1] != "step") {
-    throw std::runtime_error(csv.path.string() + ": expected the columns time,step,... of powderflow analyze");
+    throw std::runtime_error(csv.path.string() +
+                             ": expected the columns time,step,... of powderflow analyze");
   }
   InstantTable t;
   t.columns.assign(csv.header.begin() + 2, csv.header.end());
@@ -202,7 +205,8 @@ std::pair<double, double> reference_flow_rate(const std::string& path_text) {
 
 }  // namespace
 
-void add_summary_estimates(io::Json& summary, const InstantTable& table, const std::vector<double>& gap_tolerances,
+void add_summary_estimates(io::Json& summary, const InstantTable& table,
+                           const std::vector<double>& gap_tolerances,
                            const std::optional<std::string>& reference) {
   const double interval = table.mean_interval();
   const auto est = [&](const std::string& key) { return estimate_json(table.estimate(key), interval); };
@@ -217,7 +221,8 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table, const s
   }
   for (int sp = 0; sp < io::kNumSpecies; ++sp) {
     for (int q = 0; q <= io::kNumSpecies; ++q) {
-      const std::string partner = q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
+      const std::string partner =
+          q < io::kNumSpecies ? io::kSpeciesNames[static_cast<std::size_t>(q)] : "all";
       const std::string key = "z_" + io::kSpeciesNames[static_cast<std::size_t>(sp)] + "_" + partner;
       if (table.estimate(key).n > 0) {
         summary["coordination_mean"][io::kSpeciesNames[static_cast<std::size_t>(sp)]][partner] = est(key);
@@ -232,13 +237,13 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table, const s
   cov["free_lubricant"] = est("free_lubricant");
   cov["fallbacks_total"] = table.sum("coverage_fallbacks");
   io::Json& fl = summary["flow"];
-  for (const char* key : {"flow_rate_bulk", "thickness", "free_surface", "layer_bottom", "base", "phi_reference",
-                          "surface_velocity", "mean_velocity_bulk"}) {
+  for (const char* key : {"flow_rate_bulk", "thickness", "free_surface", "layer_bottom", "base",
+                          "phi_reference", "surface_velocity", "mean_velocity_bulk"}) {
     fl[key] = est(key);
   }
   // The paper averages over >= 2000 d_p of mean travel: the window's travel.
-  summary["window"]["travel_d_p"] =
-      table.estimate("mean_velocity_bulk").mean * (table.time.empty() ? 0.0 : table.time.back() - table.time.front());
+  summary["window"]["travel_d_p"] = table.estimate("mean_velocity_bulk").mean *
+                                    (table.time.empty() ? 0.0 : table.time.back() - table.time.front());
   summary["kinetic_energy"]["translational"] = est("ke_translational");
   summary["kinetic_energy"]["rotational"] = est("ke_rotational");
   // Stationarity: the means of the window's two halves. A flow still drifting

@@ -23,7 +23,7 @@ struct Csv {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
 
-  std::size_t index(const std::string& name) const;  // throws naming the file and column
+  std::size_t index(const std::string& name) const;          // throws naming the file and column
   double number(std::size_t row, std::size_t column) const;  // empty cell: NaN
   std::vector<double> column(const std::string& name) const;
 };
@@ -62,7 +62,8 @@ const std::vector<std::pair<int, int>>& species_pairs();
 // coordination_mean, coverage, flow, kinetic_energy, window.travel_d_p,
 // stationarity (the window's halves compared) and, with a reference run
 // (folder or summary.json), flow_rate_ratio.
-void add_summary_estimates(io::Json& summary, const InstantTable& table, const std::vector<double>& gap_tolerances,
+void add_summary_estimates(io::Json& summary, const InstantTable& table,
+                           const std::vector<double>& gap_tolerances,
                            const std::optional<std::string>& reference);
 
 }  // namespace powderflow::apps

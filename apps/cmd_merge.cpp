@@ -51,8 +51,9 @@ io::Json read_json(const fs::path& path) {
 Segment read_segment(const fs::path& dir) {
   Segment s{dir, read_json(dir / "summary.json"), {}, {}};
   if (!fs::exists(dir / "instants.csv")) {
-    throw std::runtime_error((dir / "instants.csv").string() +
-                             ": missing (analysed by a powderflow older than merge? analyse the segment again)");
+    throw std::runtime_error(
+        (dir / "instants.csv").string() +
+        ": missing (analysed by a powderflow older than merge? analyse the segment again)");
   }
   s.instants = InstantTable::from_csv(read_csv(dir / "instants.csv"));
   if (s.instants.time.empty()) throw std::runtime_error((dir / "instants.csv").string() + ": no instant");
@@ -72,8 +73,9 @@ void check_same_settings(const Segment& a, const Segment& b) {
                           "flow_velocity_fraction", "surface_fraction", "box_length_x", "box_length_y"}) {
     if (settings_key(a.summary, key) != settings_key(b.summary, key)) {
       throw std::runtime_error((b.dir / "summary.json").string() + ": settings." + key + " = " +
-                               settings_key(b.summary, key) + ", but " + settings_key(a.summary, key) + " in " +
-                               (a.dir / "summary.json").string() + " (analyse every segment with the same options)");
+                               settings_key(b.summary, key) + ", but " + settings_key(a.summary, key) +
+                               " in " + (a.dir / "summary.json").string() +
+                               " (analyse every segment with the same options)");
     }
   }
 }
@@ -95,8 +97,9 @@ void check_continues(const Segment& a, const Segment& b) {
   }
   if (b_steps.front() > a_steps.back() + interval) {
     std::ostringstream msg;
-    msg << b.dir.string() << ": its frames start at step " << b_steps.front() << ", after a gap from the end of "
-        << a.dir.string() << " (step " << a_steps.back() << "): merge every segment of the run";
+    msg << b.dir.string() << ": its frames start at step " << b_steps.front()
+        << ", after a gap from the end of " << a.dir.string() << " (step " << a_steps.back()
+        << "): merge every segment of the run";
     throw std::runtime_error(msg.str());
   }
 }
@@ -271,8 +274,9 @@ int run(const Settings& s) {
   if (s.inputs.empty()) throw std::runtime_error("give the analysis folders of the segments (see --help)");
   std::vector<Segment> segments;
   for (const auto& in : s.inputs) segments.push_back(read_segment(in));
-  std::stable_sort(segments.begin(), segments.end(),
-                   [](const Segment& a, const Segment& b) { return a.instants.step.front() < b.instants.step.front(); });
+  std::stable_sort(segments.begin(), segments.end(), [](const Segment& a, const Segment& b) {
+    return a.instants.step.front() < b.instants.step.front();
+  });
   for (std::size_t k = 1; k < segments.size(); ++k) {
     check_same_settings(segments[0], segments[k]);
     check_continues(segments[k - 1], segments[k]);
@@ -379,8 +383,8 @@ int run(const Settings& s) {
   std::ofstream(out / "summary.json") << summary.dump();
 
   const auto q = table.estimate("flow_rate_bulk");
-  std::cout << "merged " << segments.size() << " segments: " << table.time.size() << " instants (t = "
-            << table.time.front() << " .. " << table.time.back() << " tau)\n"
+  std::cout << "merged " << segments.size() << " segments: " << table.time.size()
+            << " instants (t = " << table.time.front() << " .. " << table.time.back() << " tau)\n"
             << "  Q_p = " << q.mean << " +- " << q.std_error << " d_p^3/tau\n"
             << "  n_pp = " << table.estimate("n_pp").mean << ", n_pl = " << table.estimate("n_pl").mean
             << ", n_ll = " << table.estimate("n_ll").mean << "\n  results in " << out.string() << "\n";
@@ -397,9 +401,9 @@ int cmd_merge(const Args& args) {
       "out,o", po::value(&s.out_dir)->required(), "output folder (the files of powderflow analyze)")(
       "reference", po::value<std::string>(), "reference run (folder or summary.json) for Q_p / Q_p0")(
       "force", po::bool_switch(&s.force), "overwrite an earlier merge in --out");
-  const auto parsed =
-      parse_options(args, opts, "analysis", -1,
-                    "Each segment is analysed on its own (powderflow analyze SEGMENT.h5 -o DIR); docs/analysis.md\n");
+  const auto parsed = parse_options(
+      args, opts, "analysis", -1,
+      "Each segment is analysed on its own (powderflow analyze SEGMENT.h5 -o DIR); docs/analysis.md\n");
   if (!parsed) return 0;
   if (parsed->count("reference")) s.reference = (*parsed)["reference"].as<std::string>();
   return run(s);

@@ -18,7 +18,8 @@ int cmd_sweep(const Args& args) {
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
-      "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after stopping a sweep: carry its cases to the\n"
+      "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after stopping a sweep: carry its cases to "
+      "the\n"
       "  next session or machine in DIR/case_*/carry, a few MB per case)\n"
       "A rerun with the same arguments skips finished cases and continues an interrupted one");
   std::string scene_path, vary, out, ingest;
@@ -60,7 +61,8 @@ int cmd_sweep(const Args& args) {
     sweep::write_plan(plan);
     if (vm.count("park")) {
       sweep::park_cases(plan, cases);
-      std::cout << "parked: commit " << plan.out.string() << "/case_*/carry, scene.ini, case.json and analysis/;\n"
+      std::cout << "parked: commit " << plan.out.string()
+                << "/case_*/carry, scene.ini, case.json and analysis/;\n"
                 << "the same sweep command continues them (here or on another machine)\n";
       return 0;
     }

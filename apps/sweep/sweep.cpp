@@ -354,15 +354,17 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
     }
     // No trajectory on this machine, but a carried checkpoint: continue from it
     // into a new segment (or, if it is already the end, only merge).
-    const bool from_carry = (before.state == TrajectoryState::kMissing || before.state == TrajectoryState::kUnusable) &&
-                            fs::exists(carried_checkpoint(c));
+    const bool from_carry =
+        (before.state == TrajectoryState::kMissing || before.state == TrajectoryState::kUnusable) &&
+        fs::exists(carried_checkpoint(c));
     if (from_carry) {
       const TrajectoryInfo carried = inspect_trajectory(carried_checkpoint(c), c.scene);
       if (carried.state == TrajectoryState::kComplete) {
         if (!analysed(c)) {
           if (carried_segments(c).empty()) {
-            throw std::runtime_error(carried_checkpoint(c).string() +
-                                     ": the carried run is complete but no segment analysis was carried with it");
+            throw std::runtime_error(
+                carried_checkpoint(c).string() +
+                ": the carried run is complete but no segment analysis was carried with it");
           }
           merge_segments_into(c);
           log_line(plan.out, name + ": analysed (merged its carried segments)");
@@ -388,8 +390,8 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
       const std::vector<std::string> run_length = {"run.duration=" + number_text(c.scene.duration),
                                                    "run.after_steady=" + number_text(c.scene.after_steady)};
       if (from_carry) {
-        log_line(plan.out, name + ": continuing from carry/checkpoint.h5 (t = " + number_text(before.last_time) +
-                               " tau) into a new run.h5");
+        log_line(plan.out, name + ": continuing from carry/checkpoint.h5 (t = " +
+                               number_text(before.last_time) + " tau) into a new run.h5");
         options.restart_overrides = run_length;
         options.overwrite = true;  // none, or a segment killed before its first flush
         s = sim::continue_chute_into(carried_checkpoint(c).string(), options);
@@ -451,7 +453,7 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     const TrajectoryInfo info = inspect_trajectory(traj, c.scene);
     if (info.state == TrajectoryState::kMissing) {
       log_line(plan.out, name + (fs::exists(carried_checkpoint(c)) ? ": already carried (no run.h5 here)"
-                                                                    : ": nothing to park (no run.h5)"));
+                                                                   : ": nothing to park (no run.h5)"));
       continue;
     }
     if (info.state == TrajectoryState::kUnusable) {

@@ -34,7 +34,9 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
-io::Json summary(const fs::path& dir) { return io::Json::parse(read_text(dir / "summary.json"), "summary.json"); }
+io::Json summary(const fs::path& dir) {
+  return io::Json::parse(read_text(dir / "summary.json"), "summary.json");
+}
 
 // Numeric cells of a CSV keyed by its first `key_columns` cells (numbers to 1e-6).
 std::map<std::string, std::vector<double>> csv_rows(const fs::path& path, int key_columns) {
@@ -67,8 +69,8 @@ std::map<std::string, std::vector<double>> csv_rows(const fs::path& path, int ke
 
 // Means of the merge equal those of the whole run's analysis (weighted means of
 // means are the mean; the files carry 10 digits).
-void expect_same_means(const fs::path& whole, const fs::path& merged, const std::string& name, int key_columns,
-                       const std::vector<std::size_t>& mean_columns) {
+void expect_same_means(const fs::path& whole, const fs::path& merged, const std::string& name,
+                       int key_columns, const std::vector<std::size_t>& mean_columns) {
   const auto a = csv_rows(whole / name, key_columns), b = csv_rows(merged / name, key_columns);
   ASSERT_EQ(a.size(), b.size()) << name;
   for (const auto& [key, va] : a) {
@@ -78,7 +80,8 @@ void expect_same_means(const fs::path& whole, const fs::path& merged, const std:
       if (std::isnan(va[c])) {
         EXPECT_TRUE(std::isnan(it->second[c])) << name << " row " << key << " column " << c;
       } else {
-        EXPECT_NEAR(va[c], it->second[c], 1e-9 * (1 + std::abs(va[c]))) << name << " row " << key << " column " << c;
+        EXPECT_NEAR(va[c], it->second[c], 1e-9 * (1 + std::abs(va[c])))
+            << name << " row " << key << " column " << c;
       }
     }
   }
@@ -92,18 +95,21 @@ TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
   const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
   const std::string common = " --quiet --set fill.settle_time=0.001 --set run.output_interval=0.0005";
   const auto path = [&](const char* name) { return (dir / name).string(); };
-  ASSERT_EQ(powderflow("run " + demo + " -o " + path("whole.h5") + common + " --set run.duration=0.004", log), 0)
+  ASSERT_EQ(powderflow("run " + demo + " -o " + path("whole.h5") + common + " --set run.duration=0.004", log),
+            0)
       << read_text(log);
-  ASSERT_EQ(powderflow("run " + demo + " -o " + path("part.h5") + common + " --set run.duration=0.0015", log), 0)
+  ASSERT_EQ(powderflow("run " + demo + " -o " + path("part.h5") + common + " --set run.duration=0.0015", log),
+            0)
       << read_text(log);
   ASSERT_EQ(powderflow("run --quiet --restart " + path("part.h5") + " -o " + path("seg1.h5") +
                            " --set run.duration=0.003",
                        log),
             0)
       << read_text(log);
-  ASSERT_EQ(powderflow("run --quiet --restart " + path("seg1.h5") + " -o " + path("carry.h5") + " --checkpoint-only",
-                       log),
-            0)
+  ASSERT_EQ(
+      powderflow(
+          "run --quiet --restart " + path("seg1.h5") + " -o " + path("carry.h5") + " --checkpoint-only", log),
+      0)
       << read_text(log);
   ASSERT_EQ(powderflow("run --quiet --restart " + path("carry.h5") + " -o " + path("seg2.h5") +
                            " --set run.duration=0.004",
@@ -143,8 +149,10 @@ TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
   EXPECT_NE(read_text(log).find("after a gap"), std::string::npos) << read_text(log);
   EXPECT_EQ(powderflow("merge " + path("seg1_a") + " " + path("seg1_a") + " -o " + path("twice"), log), 1);
   EXPECT_NE(read_text(log).find("the analyses overlap"), std::string::npos) << read_text(log);
-  ASSERT_EQ(powderflow("analyze " + path("seg1.h5") + " --all --bin-width 0.2 -o " + path("seg1_coarse"), log), 0);
-  EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg1_coarse") + " -o " + path("mixed"), log), 1);
+  ASSERT_EQ(
+      powderflow("analyze " + path("seg1.h5") + " --all --bin-width 0.2 -o " + path("seg1_coarse"), log), 0);
+  EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg1_coarse") + " -o " + path("mixed"), log),
+            1);
   EXPECT_NE(read_text(log).find("settings.bin_width"), std::string::npos) << read_text(log);
   const std::string before = read_text(dir / "merged" / "summary.json");
   EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg1_a") + " -o " + path("merged"), log), 1);

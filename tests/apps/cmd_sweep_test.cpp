@@ -285,7 +285,8 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
   }
   fs::remove_all(case_dir / "analysis");
   ASSERT_EQ(sweep(longer, dir / "log3.txt"), 0) << read_text(dir / "log3.txt");
-  EXPECT_NE(read_text(dir / "log3.txt").find(kCase0 + ": continuing from carry/checkpoint.h5"), std::string::npos)
+  EXPECT_NE(read_text(dir / "log3.txt").find(kCase0 + ": continuing from carry/checkpoint.h5"),
+            std::string::npos)
       << read_text(dir / "log3.txt");
 
   const std::string at_once = base + " --out " + (dir / "once").string() + " --set run.after_steady=0.03";
@@ -303,7 +304,8 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
       << read_text(dir / "log5.txt");
   fs::remove(case_dir / "run.h5");
   ASSERT_EQ(sweep(longer, dir / "log6.txt"), 0) << read_text(dir / "log6.txt");
-  EXPECT_NE(read_text(dir / "log6.txt").find(kCase0 + ": skipped (finished: carried to t = 0.03"), std::string::npos)
+  EXPECT_NE(read_text(dir / "log6.txt").find(kCase0 + ": skipped (finished: carried to t = 0.03"),
+            std::string::npos)
       << read_text(dir / "log6.txt");
   EXPECT_NE(read_text(dir / "out" / "report.md").find("fig3_snapshot_0.png"), std::string::npos)
       << "the snapshot comes from the carried checkpoint";
@@ -319,7 +321,8 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
   fs::copy_file(kScene, moved / "other.ini");
   moved_args.replace(moved_args.find("demo.ini"), 8, "other.ini");
   EXPECT_NE(sweep(moved_args, dir / "log8.txt"), 0);
-  EXPECT_NE(read_text(dir / "log8.txt").find("holds another sweep"), std::string::npos) << read_text(dir / "log8.txt");
+  EXPECT_NE(read_text(dir / "log8.txt").find("holds another sweep"), std::string::npos)
+      << read_text(dir / "log8.txt");
 }
 
 TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
