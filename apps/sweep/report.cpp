@@ -762,7 +762,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
       return lo == hi ? fmt(lo, 6) : fmt(lo, 6) + " – " + fmt(hi, 6);
     };
     double window_lo = INFINITY, window_hi = -INFINITY, instants_lo = INFINITY, instants_hi = -INFINITY,
-           wall = 0;
+           travel_lo = INFINITY, travel_hi = -INFINITY, wall = 0;
     for (const auto& r : results) {
       const double w =
           number_at(r.summary, {"window", "to_time"}) - number_at(r.summary, {"window", "from_time"});
@@ -770,6 +770,8 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
       window_hi = std::max(window_hi, w);
       instants_lo = std::min(instants_lo, number_at(r.summary, {"instants"}));
       instants_hi = std::max(instants_hi, number_at(r.summary, {"instants"}));
+      travel_lo = std::min(travel_lo, number_at(r.summary, {"window", "travel_d_p"}));
+      travel_hi = std::max(travel_hi, number_at(r.summary, {"window", "travel_d_p"}));
       wall += or_zero(number_at(r.case_info, {"run", "wall_seconds"}));
     }
     const auto range = [](double lo, double hi) {
@@ -800,7 +802,8 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
                           " τ; reached in " + std::to_string(results.size() - unsteady.size()) + " of " +
                           std::to_string(results.size()) + " cases"});
     t.rows.push_back(
-        {"averaging window", "steady state, ≥ 2000 d_p of travel", range(window_lo, window_hi) + " τ"});
+        {"averaging window", "steady state, ≥ 2000 d_p of travel",
+         range(window_lo, window_hi) + " τ, " + range(travel_lo, travel_hi) + " d_p of mean bulk travel"});
     t.rows.push_back({"averaging instants", "1000", range(instants_lo, instants_hi)});
     t.rows.push_back(
         {"frame interval", "–", span([](const io::Scene& s) { return s.output_interval; }) + " τ"});
