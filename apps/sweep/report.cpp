@@ -688,6 +688,16 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
                         " above the base case");
       }
       t.rows.push_back({"Fig. 2", "non-monotonic, peak near N_r ≈ 300 at ≈ 7× the base flow rate", ours, v});
+      // Below the peak the paper's flow rate rises with N_r.
+      std::vector<Point> rising;
+      for (const auto& p : pts) {
+        if (p.x <= 300) rising.push_back(p);
+      }
+      if (rising.size() > 2) {
+        t.rows.push_back({"Fig. 2", "⟨Q_p⟩/⟨Q_p0⟩ rises with N_r up to the peak (N_r ≤ 300)",
+                          fmt(rising.front().ratio) + " → " + fmt(rising.back().ratio),
+                          trend_verdict("the ratio", rising, &Point::ratio, +1)});
+      }
       if (const Point* p300 = point_at(pts, 300), *p600 = point_at(pts, 600); p300 && p600) {
         const double d = p300->ratio.mean - p600->ratio.mean,
                      sd = std::hypot(or_zero(p300->ratio.err), or_zero(p600->ratio.err));

@@ -160,6 +160,7 @@ TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   // ... and the flow, accelerating from rest, is faster in the second half of the window.
   EXPECT_NE(md.find("⟨Q_p⟩ halves (z)"), std::string::npos);
   EXPECT_NE(md.find("**Drifting:**"), std::string::npos);
+  EXPECT_NE(md.find("rises with N_r up to the peak (N_r ≤ 300)"), std::string::npos) << "three cases below 300";
   EXPECT_GT(at(summary_of(out() / kCase0), {"stationarity", "flow_rate_bulk", "z"}), 3);
   // Lubricant counts are N_r x 24 bulk particles (the scene).
   EXPECT_NE(md.find("| 10 | 24 | 240 |"), std::string::npos);
