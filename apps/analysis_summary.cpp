@@ -244,13 +244,17 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
   // The paper averages over >= 2000 d_p of mean travel: the window's travel.
   summary["window"]["travel_d_p"] = table.estimate("mean_velocity_bulk").mean *
                                     (table.time.empty() ? 0.0 : table.time.back() - table.time.front());
+  for (const char* key : {"height_bulk", "height_lubricant"}) {
+    if (table.has(key)) summary["segregation"][key] = est(key);
+  }
   summary["kinetic_energy"]["translational"] = est("ke_translational");
   summary["kinetic_energy"]["rotational"] = est("ke_rotational");
   // Stationarity: the means of the window's two halves. A flow still drifting
   // toward its steady state shows a difference of several standard errors
   // (|z| > 3: the window's mean is not the steady value; docs/analysis.md).
   const std::size_t half = table.values.size() / 2;
-  for (const char* key : {"flow_rate_bulk", "thickness", "n_pp", "n_pl", "n_ll", "coverage_mean"}) {
+  for (const char* key :
+       {"flow_rate_bulk", "thickness", "n_pp", "n_pl", "n_ll", "coverage_mean", "height_lubricant"}) {
     if (!table.has(key) || half < 2) continue;
     const BlockEstimate a = table.estimate(key, 0, half), b = table.estimate(key, half, table.values.size());
     io::Json j;

@@ -464,6 +464,18 @@ int run(const Settings& s) {
           bulk_momentum += p.mass[i] * p.vx[i];
         }
         if (bulk_mass > 0) put("mean_velocity_bulk", bulk_momentum / bulk_mass);
+        // Mean centre height per mobile species: lubricant moving up or down
+        // through the bulk (segregation) shows here first.
+        for (const int sp : {io::kBulk, io::kLubricant}) {
+          double sum_z = 0;
+          std::size_t count = 0;
+          for (std::size_t i = 0; i < p.size(); ++i) {
+            if (p.species[i] != sp) continue;
+            sum_z += p.z[i];
+            ++count;
+          }
+          if (count > 0) put("height_" + io::kSpeciesNames[static_cast<std::size_t>(sp)], sum_z / static_cast<double>(count));
+        }
         table.add_row(f.time, f.step, row);
         flow_csv << f.time << "," << flow.flow_rate << "," << flow.thickness << "," << flow.free_surface
                  << "," << flow.layer_bottom << "," << flow.base << "," << flow.phi_reference << ","

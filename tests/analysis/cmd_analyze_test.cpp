@@ -210,6 +210,9 @@ TEST(AnalyzeCommand, StationarityComparesTheWindowsHalves) {
   EXPECT_GT(at(ramp, {"stationarity", "flow_rate_bulk", "z"}), 3);
   EXPECT_EQ(at(ramp, {"stationarity", "n_pp", "z"}), 0);
   EXPECT_EQ(at(steady, {"stationarity", "flow_rate_bulk", "z"}), 0);
+  // Segregation: the lattice's layers at z = 0.5, 1.5, 2.5; no lubricant.
+  EXPECT_NEAR(at(steady, {"segregation", "height_bulk", "mean"}), 1.5, 1e-12);
+  EXPECT_EQ(steady.find("segregation")->find("height_lubricant"), nullptr);
 }
 
 int powderflow_run(const std::string& args, const fs::path& log) {
