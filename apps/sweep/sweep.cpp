@@ -462,10 +462,14 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     }
     std::optional<double> steady_time;
     double last_frame_time = 0;
+    std::int64_t first_step = 0;
     {
       const io::H5mdReader reader(traj.string());
       steady_time = reader.steady_state_time();
-      last_frame_time = reader.num_frames() > 0 ? reader.times().back() : 0.0;
+      if (reader.num_frames() > 0) {
+        last_frame_time = reader.times().back();
+        first_step = reader.steps().front();
+      }
     }
     fs::create_directories(c.dir / "carry");
     // Only frames of the averaging window are worth carrying as an analysis.
@@ -477,11 +481,6 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     if (info.state == TrajectoryState::kContinuable) {
       // The next sweep continues from carry/checkpoint.h5 into a new run.h5,
       // here or on another machine; this file is not needed any more.
-      std::int64_t first_step = 0;
-      {
-        const io::H5mdReader reader(traj.string());
-        first_step = reader.num_frames() > 0 ? reader.steps().front() : 0;
-      }
       const fs::path kept = c.dir / (segment_name(first_step) + ".h5");
       fs::rename(traj, kept);
       what += "; run.h5 renamed " + kept.filename().string() + " (may be deleted)";
