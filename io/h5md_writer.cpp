@@ -55,6 +55,7 @@ std::string author_name(const H5mdWriterOptions& o) {
 
 // Space allocated ahead of HDF5's writes (Impl::reserve_space).
 constexpr std::size_t kMinReserveBytes = 1 << 20;
+constexpr hsize_t kPageBytes = 4096;
 constexpr std::size_t kReserveBytesPerParticle = 200;
 
 // Cuts the space reserve_space allocated beyond HDF5's end of allocation.
@@ -143,8 +144,15 @@ void H5mdWriter::Impl::create(const SceneRecord& scene, const Frame& s) {
     throw std::runtime_error("file exists; refusing to overwrite it (use --force to replace it)");
   }
   Handle fapl = file_access(false);
-  file =
-      Handle(check(H5Fcreate(path.c_str(), mode, H5P_DEFAULT, fapl.get()), "cannot create file"), H5Fclose);
+  // A SIGKILL can cut a write() between two memory pages, never inside one.
+  // HDF5 rewrites object headers in place at every flush, so a header that
+  // straddles a page boundary can be left half old, half new, and with it the
+  // whole file unreadable (found by H5mdCrash in ~1 of 5000 kills). Paged
+  // aggregation keeps every small metadata block inside one 4 KiB page.
+  Handle fcpl(check(H5Pcreate(H5P_FILE_CREATE), "file creation list"), H5Pclose);
+  check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_PAGE, 0, 1), "file space strategy");
+  check(H5Pset_file_space_page_size(fcpl.get(), kPageBytes), "file space page size");
+  file = Handle(check(H5Fcreate(path.c_str(), mode, fcpl.get(), fapl.get()), "cannot create file"), H5Fclose);
   const hid_t f = file.get();
   h5::write_attribute(f, lay::kFormatVersion,
                       std::vector<std::int32_t>{kTrajectoryFormatMajor, kTrajectoryFormatMinor});
@@ -261,6 +269,12 @@ void H5mdWriter::Impl::reopen() {
                       "powderflow)"),
                 H5Fclose);
   const hid_t f = file.get();
+  // A writer killed mid-flush can leave chunks indexed past the end of
+  // allocation its superblock records (the index reached the disk, the
+  // superblock did not); trimming them then fails with "addr overflow", and
+  // new space would be handed out over them. They all lie in the space
+  // reserve_space fallocated, so the file's size bounds them: EOA := max(EOA, EOF).
+  check(H5Fincrement_filesize(f, 0), "end of allocation");
   if (!h5::has_attribute(f, lay::kFormatVersion)) {
     throw std::runtime_error("not a powderflow trajectory (no " + std::string(lay::kFormatVersion) +
                              " attribute)");

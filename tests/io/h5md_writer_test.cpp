@@ -342,6 +342,59 @@ TEST(H5mdWriter, OpenAppendContinuesAfterTheLastFrame) {
   EXPECT_THROW(H5mdWriter::open_append(dir.file("missing.h5")), H5mdError);
 }
 
+// A SIGKILL can cut a write() between two memory pages, never inside one, and
+// HDF5 rewrites object headers in place at every flush: a header straddling a
+// 4 KiB page boundary can be left half old, half new (checksum wrong, file
+// unreadable; H5mdCrash found it). The writer's paged file-space aggregation
+// keeps every header inside one page. (Headers with continuation chunks are
+// skipped: the API gives their total size, not where each chunk lies.)
+TEST(H5mdWriter, NoObjectHeaderStraddlesAPageBoundary) {
+  test::TempDir dir("h5md_pages");
+  int checked = 0;
+  for (const std::size_t n : {10u, 257u, 3000u}) {
+    for (const int compression : {0, 1}) {
+      const std::string path = dir.file("pages.h5");
+      {
+        H5mdWriter w(path, sample_scene(), make_frame(n, 0), options(compression));
+        for (int k = 0; k < 12; ++k) {
+          w.append(make_frame(n, k));
+          w.append_kinetic_energy(k, 1e-3 * k, 1.0);
+          if (k % 5 == 4) w.write_checkpoint(make_checkpoint(n, k));
+        }
+      }
+      const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+      ASSERT_GE(f, 0);
+      struct Visit {
+        std::vector<std::string> straddling;
+        int single_chunk = 0;
+      } visit;
+      const auto each = [](hid_t loc, const char* name, const H5O_info_t*, void* data) -> herr_t {
+        H5O_info_t info;
+        if (H5Oget_info_by_name2(loc, name, &info, H5O_INFO_BASIC | H5O_INFO_HDR, H5P_DEFAULT) < 0) return -1;
+        auto& v = *static_cast<Visit*>(data);
+        if (info.hdr.nchunks != 1) return 0;
+        ++v.single_chunk;
+        const haddr_t first = info.addr, last = info.addr + info.hdr.space.total - 1;
+        if (first / 4096 != last / 4096) {
+          v.straddling.push_back(std::string(name) + " [" + std::to_string(first) + ", " +
+                                 std::to_string(last) + "]");
+        }
+        return 0;
+      };
+      EXPECT_GE(H5Ovisit2(f, H5_INDEX_NAME, H5_ITER_NATIVE, each, &visit, H5O_INFO_BASIC), 0);
+      H5Fclose(f);
+      EXPECT_GT(visit.single_chunk, 40);
+      checked += visit.single_chunk;
+      std::string list;
+      for (const auto& s : visit.straddling) list += "\n  " + s;
+      EXPECT_TRUE(visit.straddling.empty())
+          << n << " particles, compression " << compression << ": headers across a page boundary:" << list;
+      std::filesystem::remove(path);
+    }
+  }
+  EXPECT_GT(checked, 240);
+}
+
 // ---------------------------------------------------------------------------
 // Crash safety: a child writes frames, kinetic energy and checkpoints and
 // reports through a pipe what it has flushed; the parent kills it with
@@ -410,7 +463,9 @@ bool next_record(int fd, std::chrono::steady_clock::time_point deadline, std::in
 TEST(H5mdCrash, SigkillLeavesEveryFlushedFrameReadable) {
   test::TempDir dir("h5md_crash");
   std::mt19937 rng(20261212);
-  constexpr int kRepeats = 24;
+  // POWDERFLOW_CRASH_KILLS=5000 makes it a stress run (docs/reliability.md).
+  const char* kills = std::getenv("POWDERFLOW_CRASH_KILLS");
+  const int kRepeats = kills ? std::max(24, std::atoi(kills)) : 24;
   int killed_during_flush = 0, killed_during_checkpoint = 0;
   std::int64_t reported_total = 0, readable_total = 0, checkpoints_checked = 0;
   for (int rep = 0; rep < kRepeats; ++rep) {
@@ -496,18 +551,21 @@ TEST(H5mdCrash, SigkillLeavesEveryFlushedFrameReadable) {
         ++checkpoints_checked;
       }
     }
-    if (rep % 4 == 0 && !std::getenv("OLD_FORMAT")) {
-      // A restart continues the crashed file.
-      {
-        H5mdWriter w = H5mdWriter::open_append(path);
-        EXPECT_EQ(w.num_frames(), kept);
-        w.append(make_frame(kCrashParticles, static_cast<std::int64_t>(kept)));
+    // A restart continues the crashed file, and keeps every frame before it.
+    {
+      H5mdWriter w = H5mdWriter::open_append(path);
+      EXPECT_EQ(w.num_frames(), kept);
+      for (std::size_t k = kept; k < kept + 3; ++k) {
+        w.append(make_frame(kCrashParticles, static_cast<std::int64_t>(k)));
       }
-      H5mdReader again(path);
-      ASSERT_EQ(again.num_frames(), kept + 1);
-      EXPECT_EQ(frame_difference(again.read_frame(kept),
-                                 make_frame(kCrashParticles, static_cast<std::int64_t>(kept))),
-                "");
+    }
+    H5mdReader again(path);
+    ASSERT_EQ(again.num_frames(), kept + 3);
+    for (std::size_t k = 0; k < again.num_frames(); ++k) {
+      ASSERT_EQ(
+          frame_difference(again.read_frame(k), make_frame(kCrashParticles, static_cast<std::int64_t>(k))),
+          "")
+          << "frame " << k << " after the restart";
     }
     std::filesystem::remove(path);
   }
