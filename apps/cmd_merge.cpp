@@ -6,6 +6,9 @@
 // as one analysis of all frames. Profiles, the coverage histogram and the
 // coordination distribution are averages weighted by instants, with errors
 // combined as if the segments were independent (docs/analysis.md §Segments).
+// --from/--to narrow the window afterwards (a flow that relaxes long after its
+// kinetic energy is steady): scalars and per-instant series exactly; profiles,
+// histogram and coordination only from the segments wholly inside.
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <filesystem>
@@ -111,10 +114,18 @@ std::ofstream open_out(const fs::path& path) {
   return out;
 }
 
+// Times [from, to] (tau) of the merged window.
+struct TimeRange {
+  double from = -INFINITY, to = INFINITY;
+  bool contains(double t) const { return t >= from && t <= to; }
+  bool narrowed() const { return std::isfinite(from) || std::isfinite(to); }
+};
+
 // Lines of segment CSVs in time order: each segment adds its rows after the
-// last time already written (a frame repeated by a checkpoint-only file once).
+// last time already written (a frame repeated by a checkpoint-only file once),
+// within `range`.
 std::int64_t concatenate_series(const std::vector<Segment>& segments, const std::string& name,
-                                const fs::path& out_dir, bool renumber_frames) {
+                                const fs::path& out_dir, bool renumber_frames, const TimeRange& range = {}) {
   std::string header;
   std::ofstream out;
   double last_time = -INFINITY;
@@ -136,6 +147,7 @@ std::int64_t concatenate_series(const std::vector<Segment>& segments, const std:
       const double t = csv.number(r, time_col);
       if (!(t > last_time)) continue;
       segment_last = std::max(segment_last, t);
+      if (!range.contains(t)) continue;
       const auto& cells = csv.rows[r];
       for (std::size_t c = 0; c < cells.size(); ++c) {
         if (c) out << ",";
@@ -268,6 +280,7 @@ struct Settings {
   std::string out_dir;
   bool force = false;
   std::optional<std::string> reference;
+  TimeRange range;
 };
 
 int run(const Settings& s) {
@@ -295,17 +308,33 @@ int run(const Settings& s) {
     }
     for (const char* name : kSeriesFiles) outputs.push_back(out / name);
     refuse_existing(outputs, s.force);
+    // Replaced with --force: none of the earlier merge's files may survive
+    // unless rewritten (profiles are left out of some merges, below).
+    for (const auto& o : outputs) fs::remove(o);
   }
   fs::create_directories(out);
 
+  const TimeRange& range = s.range;
+  if (!(range.from < range.to)) {
+    throw std::runtime_error("--from " + std::to_string(range.from) + " must be before --to " +
+                             std::to_string(range.to));
+  }
   InstantTable table;
   for (const auto& seg : segments) {
     for (std::size_t r = 0; r < seg.instants.time.size(); ++r) {
+      if (!range.contains(seg.instants.time[r])) continue;
       std::vector<std::pair<std::string, double>> row;
       for (std::size_t c = 0; c < seg.instants.columns.size(); ++c)
         row.emplace_back(seg.instants.columns[c], seg.instants.values[r][c]);
       table.add_row(seg.instants.time[r], seg.instants.step[r], row);
     }
+  }
+  if (table.time.empty()) {
+    std::ostringstream msg;
+    msg << "no instant of the segments (t = " << segments.front().instants.time.front() << " .. "
+        << segments.back().instants.time.back() << " tau) lies in --from " << range.from << " --to "
+        << range.to;
+    throw std::runtime_error(msg.str());
   }
   table.write_csv(out / "instants.csv");
   const std::int64_t frames = concatenate_series(segments, "kinetic_energy.csv", out, true);
@@ -313,7 +342,18 @@ int run(const Settings& s) {
     // The per-particle coverage is large and often left out: merged only if every segment has it.
     bool all = true;
     for (const auto& seg : segments) all = all && fs::exists(seg.dir / name);
-    if (all) concatenate_series(segments, name, out, false);
+    if (all) concatenate_series(segments, name, out, false, range);
+  }
+  // A segment's profiles are means over all its instants: usable only if the
+  // window holds all of them.
+  std::vector<Segment> whole;
+  std::vector<std::string> left_out;
+  for (const auto& seg : segments) {
+    if (range.contains(seg.instants.time.front()) && range.contains(seg.instants.time.back())) {
+      whole.push_back(seg);
+    } else {
+      left_out.push_back(seg.dir.string());
+    }
   }
   const io::Json& first = segments.front().summary;
   const io::Json* settings = first.find("settings");
@@ -321,9 +361,11 @@ int run(const Settings& s) {
   if (!bin_width || !bin_width->is_number()) {
     throw std::runtime_error((segments.front().dir / "summary.json").string() + ": no settings.bin_width");
   }
-  merge_profiles(segments, bin_width->as_number(), out);
-  merge_histogram(segments, out);
-  merge_coordination(segments, out);
+  if (!whole.empty()) {
+    merge_profiles(whole, bin_width->as_number(), out);
+    merge_histogram(whole, out);
+    merge_coordination(whole, out);
+  }
 
   std::vector<double> gap_tolerances;
   if (const io::Json* g = settings->find("gap_tolerances"); g && g->is_array()) {
@@ -360,10 +402,24 @@ int run(const Settings& s) {
     const io::Json* v = w ? w->find(key) : nullptr;
     return v && v->is_number() ? v->as_number() : NAN;
   };
-  window["from_time"] = window_value(segments.front(), "from_time");
-  window["to_time"] = window_value(segments.back(), "to_time");
+  window["from_time"] = std::max(range.from, window_value(segments.front(), "from_time"));
+  window["to_time"] = std::min(range.to, window_value(segments.back(), "to_time"));
   double in_window = 0;
-  for (const auto& seg : segments) in_window += window_value(seg, "frames_in_window");
+  if (range.narrowed()) {
+    // kinetic_energy.csv lists every frame of a segment (a repeated one once).
+    double last = -INFINITY;
+    for (const auto& seg : segments) {
+      for (const double t : seg.kinetic_energy.column("time")) {
+        if (t > last && range.contains(t)) ++in_window;
+        last = std::max(last, t);
+      }
+    }
+    window["narrowed_from"] = range.from;
+    window["narrowed_to"] = range.to;
+    for (const auto& seg : whole) window["profiles_from"].push_back(seg.dir.string());
+  } else {
+    for (const auto& seg : segments) in_window += window_value(seg, "frames_in_window");
+  }
   window["frames_in_window"] = in_window;
   for (const char* key : {"steady_window_tau", "steady_tolerance", "steady_blocks"}) {
     window[key] = window_value(segments.front(), key);
@@ -388,6 +444,15 @@ int run(const Settings& s) {
             << "  Q_p = " << q.mean << " +- " << q.std_error << " d_p^3/tau\n"
             << "  n_pp = " << table.estimate("n_pp").mean << ", n_pl = " << table.estimate("n_pl").mean
             << ", n_ll = " << table.estimate("n_ll").mean << "\n  results in " << out.string() << "\n";
+  if (!left_out.empty()) {
+    std::cout << "  profiles, coverage histogram, coordination: "
+              << (whole.empty()
+                      ? "not written (no segment lies wholly in the window)"
+                      : "from the " + std::to_string(whole.size()) + " segments wholly in the window")
+              << "; partly outside:";
+    for (const auto& dir : left_out) std::cout << " " << dir;
+    std::cout << "\n";
+  }
   return 0;
 }
 
@@ -400,7 +465,9 @@ int cmd_merge(const Args& args) {
                                             "analysis folders of the segments of one run (any order)")(
       "out,o", po::value(&s.out_dir)->required(), "output folder (the files of powderflow analyze)")(
       "reference", po::value<std::string>(), "reference run (folder or summary.json) for Q_p / Q_p0")(
-      "force", po::bool_switch(&s.force), "overwrite an earlier merge in --out");
+      "force", po::bool_switch(&s.force), "overwrite an earlier merge in --out")(
+      "from", po::value(&s.range.from), "average from time T (tau) only (default: every instant)")(
+      "to", po::value(&s.range.to), "average up to time T (tau) only");
   const auto parsed = parse_options(
       args, opts, "analysis", -1,
       "Each segment is analysed on its own (powderflow analyze SEGMENT.h5 -o DIR); docs/analysis.md\n");

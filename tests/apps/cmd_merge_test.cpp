@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
@@ -143,6 +144,57 @@ TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
                     {2, 4, 5, 7, 8, 10, 11, 13, 14, 16, 17, 19, 20, 22, 23, 25});
   expect_same_means(dir / "whole_a", dir / "merged", "coverage_histogram.csv", 2, {0});
   expect_same_means(dir / "whole_a", dir / "merged", "coordination.csv", 3, {0});
+
+  // A narrower window (--from inside seg1): scalars and per-instant series are
+  // those of the whole run analysed from that time; profiles, histogram and
+  // coordination come from seg2 alone, the one segment wholly inside.
+  std::vector<double> t1;
+  {
+    std::ifstream in(dir / "seg1_a" / "instants.csv");
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) t1.push_back(std::stod(line.substr(0, line.find(','))));
+  }
+  ASSERT_GE(t1.size(), 2u);
+  std::ostringstream from;
+  from << std::setprecision(17) << 0.5 * (t1[0] + t1[1]);
+  ASSERT_EQ(
+      powderflow("analyze " + path("whole.h5") + " --from " + from.str() + " -o " + path("whole_from"), log),
+      0)
+      << read_text(log);
+  ASSERT_EQ(powderflow("merge " + path("seg2_a") + " " + path("part_a") + " " + path("seg1_a") + " --from " +
+                           from.str() + " -o " + path("merged_from"),
+                       log),
+            0)
+      << read_text(log);
+  EXPECT_NE(read_text(log).find("from the 1 segments wholly in the window"), std::string::npos)
+      << read_text(log);
+  const io::Json af = summary(dir / "whole_from"), mf = summary(dir / "merged_from");
+  EXPECT_LT(mf.find("instants")->as_number(), m.find("instants")->as_number());
+  EXPECT_EQ(mf.find("instants")->as_number(), af.find("instants")->as_number());
+  for (const char* section :
+       {"contacts", "coverage", "flow", "kinetic_energy", "coordination_mean", "stationarity"}) {
+    EXPECT_EQ(af.find(section)->dump(), mf.find(section)->dump()) << section;
+  }
+  EXPECT_EQ(af.find("window")->find("frames_in_window")->dump(),
+            mf.find("window")->find("frames_in_window")->dump());
+  for (const char* name : {"instants.csv", "flow_series.csv", "contacts.csv", "coverage_series.csv"}) {
+    EXPECT_EQ(read_text(dir / "whole_from" / name), read_text(dir / "merged_from" / name)) << name;
+  }
+  expect_same_means(dir / "seg2_a", dir / "merged_from", "profiles.csv", 1,
+                    {2, 4, 5, 7, 8, 10, 11, 13, 14, 16, 17, 19, 20, 22, 23, 25});
+  expect_same_means(dir / "seg2_a", dir / "merged_from", "coordination.csv", 3, {0});
+  // Narrower still: no segment wholly inside; an earlier merge's profiles do not survive --force.
+  ASSERT_EQ(powderflow("merge " + path("seg1_a") + " " + path("part_a") + " --from " + from.str() + " -o " +
+                           path("merged_from") + " --force",
+                       log),
+            0)
+      << read_text(log);
+  EXPECT_NE(read_text(log).find("not written (no segment lies wholly in the window)"), std::string::npos)
+      << read_text(log);
+  EXPECT_FALSE(fs::exists(dir / "merged_from" / "profiles.csv"));
+  EXPECT_EQ(powderflow("merge " + path("seg1_a") + " --from 1e6 -o " + path("empty"), log), 1);
+  EXPECT_NE(read_text(log).find("lies in --from"), std::string::npos) << read_text(log);
 
   // Refusals, each naming what is wrong.
   EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg2_a") + " -o " + path("gap"), log), 1);
