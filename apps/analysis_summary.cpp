@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "analysis/averaging/steady_state.h"
 #include "io/frame.h"
 
 namespace fs = std::filesystem;
@@ -253,6 +254,8 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
   // toward its steady state shows a difference of several standard errors
   // (|z| > 3: the window's mean is not the steady value; docs/analysis.md).
   const std::size_t half = table.values.size() / 2;
+  std::optional<double> latest_start;
+  std::string latest_key;
   for (const char* key :
        {"flow_rate_bulk", "thickness", "n_pp", "n_pl", "n_ll", "coverage_mean", "height_lubricant"}) {
     if (!table.has(key) || half < 2) continue;
@@ -264,7 +267,31 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
     j["second_half"]["std_error"] = b.std_error;
     const double spread = std::hypot(a.std_error, b.std_error);
     j["z"] = spread > 0 ? (b.mean - a.mean) / spread : (b.mean == a.mean ? 0.0 : NAN);
+    // Where the quantity itself stops relaxing (MSER-5): a window start to try
+    // (`analyze --from`, `merge --from`) when the halves disagree.
+    std::vector<double> series;
+    std::vector<double> times;
+    const std::size_t c = static_cast<std::size_t>(
+        std::find(table.columns.begin(), table.columns.end(), key) - table.columns.begin());
+    for (std::size_t r = 0; r < table.values.size(); ++r) {
+      if (std::isnan(table.values[r][c])) continue;
+      series.push_back(table.values[r][c]);
+      times.push_back(table.time[r]);
+    }
+    const analysis::Truncation cut = analysis::mser_truncation(series);
+    if (cut.batches >= 4) {
+      j["mser_start_time"] = times[cut.first];
+      j["mser_at_limit"] = cut.at_limit;
+      if (!latest_start || times[cut.first] > *latest_start) {
+        latest_start = times[cut.first];
+        latest_key = key;
+      }
+    }
     summary["stationarity"][key] = j;
+  }
+  if (latest_start) {
+    summary["stationarity"]["suggested_from"] = *latest_start;
+    summary["stationarity"]["suggested_from_set_by"] = latest_key;
   }
   if (reference) {
     const auto q = table.estimate("flow_rate_bulk");

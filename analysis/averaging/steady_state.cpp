@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <stdexcept>
 
 namespace powderflow::analysis {
@@ -24,9 +25,10 @@ SteadyState detect_steady_state(const std::vector<double>& time, const std::vect
     for (int k = 0; k < params.blocks; ++k) {
       std::size_t end = e;
       if (k + 1 < params.blocks) {
-        end = static_cast<std::size_t>(
-            std::lower_bound(time.begin() + static_cast<std::ptrdiff_t>(begin), time.begin() + static_cast<std::ptrdiff_t>(e),
-                             t0 + (k + 1) * span) - time.begin());
+        end = static_cast<std::size_t>(std::lower_bound(time.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                        time.begin() + static_cast<std::ptrdiff_t>(e),
+                                                        t0 + (k + 1) * span) -
+                                       time.begin());
       }
       if (end == begin) return false;
       const double block_mean = (prefix[end] - prefix[begin]) / static_cast<double>(end - begin);
@@ -54,9 +56,9 @@ SteadyState detect_steady_state(const std::vector<double>& time, const std::vect
     if (e == n && time[n - 1] < t_end - slack) break;  // the window runs past the series
     const double mean = sum / static_cast<double>(e - s);
     const double band = params.tolerance * std::abs(mean);
-    const bool steady = params.blocks == 1
-                            ? kinetic_energy[hi.front()] - mean <= band && mean - kinetic_energy[lo.front()] <= band
-                            : spans_in_band(s, e, mean, band);
+    const bool steady = params.blocks == 1 ? kinetic_energy[hi.front()] - mean <= band &&
+                                                 mean - kinetic_energy[lo.front()] <= band
+                                           : spans_in_band(s, e, mean, band);
     if (steady) {
       return {true, s, time[s]};
     }
@@ -79,6 +81,44 @@ std::vector<std::size_t> select_instants(std::size_t first, std::size_t availabl
     out.push_back(first + static_cast<std::size_t>(std::llround(x)));
   }
   return out;
+}
+
+Truncation mser_truncation(const std::vector<double>& x, std::size_t batch) {
+  Truncation t;
+  if (batch == 0) throw std::invalid_argument("mser_truncation: batch must be >= 1");
+  const std::size_t k = x.size() / batch;
+  t.batches = k;
+  if (k < 4) return t;
+  std::vector<double> y(k);
+  double shift = 0;  // centred: the tail variances below stay free of cancellation
+  for (std::size_t j = 0; j < k; ++j) {
+    double sum = 0;
+    for (std::size_t i = 0; i < batch; ++i) sum += x[j * batch + i];
+    y[j] = sum / static_cast<double>(batch);
+    shift += y[j] / static_cast<double>(k);
+  }
+  for (double& v : y) v -= shift;
+  // Tail sums from the end, so every d costs O(1): S1 = sum Y, S2 = sum Y^2.
+  double s1 = 0, s2 = 0, best = std::numeric_limits<double>::infinity();
+  std::size_t best_d = 0;
+  std::vector<double> stat(k / 2 + 1);
+  for (std::size_t j = k; j-- > 0;) {
+    s1 += y[j];
+    s2 += y[j] * y[j];
+    if (j <= k / 2) {
+      const double m = static_cast<double>(k - j);
+      stat[j] = std::max(0.0, s2 - s1 * s1 / m) / (m * m);
+    }
+  }
+  for (std::size_t d = 0; d <= k / 2; ++d) {
+    if (stat[d] < best) {  // the earliest of equal minima
+      best = stat[d];
+      best_d = d;
+    }
+  }
+  t.first = best_d * batch;
+  t.at_limit = best_d == k / 2;
+  return t;
 }
 
 }  // namespace powderflow::analysis

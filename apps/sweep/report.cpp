@@ -68,7 +68,6 @@ struct Block {
   bool side_by_side = false;  // HTML: a narrow figure in a row (the snapshots)
 };
 
-
 std::string base64(const std::string& bytes) {
   static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
@@ -154,7 +153,8 @@ std::string inline_html(const std::string& s) {
 
 std::string html(const std::vector<Block>& doc, const fs::path& dir, const std::string& title) {
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" << viz::escape_markup(title)
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
+    << viz::escape_markup(title)
     << "</title>\n<style>\n"
        "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 "
        "1em;color:#222;line-height:1.45}\n"
@@ -178,9 +178,10 @@ std::string html(const std::vector<Block>& doc, const fs::path& dir, const std::
         h << "<p>" << inline_html(b.text) << "</p>\n";
         break;
       case Block::kImage:
-        h << (b.side_by_side ? "<figure class=\"snap\">" : "<figure>") << "<img alt=\"" << viz::escape_markup(b.text)
-          << "\" src=\"data:image/png;base64," << base64(read_bytes(dir / b.image)) << "\"><figcaption>"
-          << inline_html(b.text) << "</figcaption></figure>\n";
+        h << (b.side_by_side ? "<figure class=\"snap\">" : "<figure>") << "<img alt=\""
+          << viz::escape_markup(b.text) << "\" src=\"data:image/png;base64,"
+          << base64(read_bytes(dir / b.image)) << "\"><figcaption>" << inline_html(b.text)
+          << "</figcaption></figure>\n";
         break;
       case Block::kTable:
         h << "<table>\n<tr>";
@@ -428,13 +429,13 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
             {}};
     for (const auto& p : pts) {
       const auto& r = *p.r;
-      t.rows.push_back({r.c->value_text, std::to_string(r.c->scene.bulk.count),
-                        std::to_string(r.c->scene.lubricant.count),
-                        fmt(number_at(r.summary, {"window", "from_time"})) + " – " +
-                            fmt(number_at(r.summary, {"window", "to_time"})) + " (" +
-                            fmt(number_at(r.summary, {"instants"})) + " instants)",
-                        r.steady ? "yes" : "no (last half)", fmt(p.q), halves_text(r.summary, "flow_rate_bulk"),
-                        base ? fmt(p.ratio) : "–", fmt(p.thickness), fmt(p.n_pp), fmt(p.n_pl), fmt(p.n_ll)});
+      t.rows.push_back(
+          {r.c->value_text, std::to_string(r.c->scene.bulk.count), std::to_string(r.c->scene.lubricant.count),
+           fmt(number_at(r.summary, {"window", "from_time"})) + " – " +
+               fmt(number_at(r.summary, {"window", "to_time"})) + " (" +
+               fmt(number_at(r.summary, {"instants"})) + " instants)",
+           r.steady ? "yes" : "no (last half)", fmt(p.q), halves_text(r.summary, "flow_rate_bulk"),
+           base ? fmt(p.ratio) : "–", fmt(p.thickness), fmt(p.n_pp), fmt(p.n_pl), fmt(p.n_ll)});
     }
     table(std::move(t));
     std::string drifting;
@@ -445,17 +446,40 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
           drifting += std::string(drifting.empty() ? "" : "; ") + x_name + " = " + r.c->value_text + " (" +
                       (std::string(key) == "n_pl" ? "⟨n_pl⟩" : "⟨Q_p⟩") + " " +
                       fmt(number_at(r.summary, {"stationarity", key, "first_half", "mean"}), 4) + " → " +
-                      fmt(number_at(r.summary, {"stationarity", key, "second_half", "mean"}), 4) + ", z = " +
-                      fmt(z, 2) + ")";
+                      fmt(number_at(r.summary, {"stationarity", key, "second_half", "mean"}), 4) +
+                      ", z = " + fmt(z, 2) + ")";
         }
       }
+    }
+    // MSER-5 (docs/analysis.md "Stationarity"): where each drifting case's
+    // quantities stop relaxing, a later window to try.
+    std::string later;
+    for (const auto& r : results) {
+      const double from = number_at(r.summary, {"stationarity", "suggested_from"});
+      const double window_from = number_at(r.summary, {"window", "from_time"});
+      if (!(from > window_from)) continue;
+      const io::Json* by = r.summary.find("stationarity")
+                               ? r.summary.find("stationarity")->find("suggested_from_set_by")
+                               : nullptr;
+      later += std::string(later.empty() ? "" : "; ") + x_name + " = " + r.c->value_text +
+               ": t = " + fmt(from, 4) + " τ" +
+               (by && by->is_string() ? " (set by " + by->as_string() + ")" : "");
     }
     para(drifting.empty()
              ? "Stationarity: in every case the two halves of the window agree within 3 standard errors "
                "(⟨Q_p⟩ and ⟨n_pl⟩; docs/analysis.md)."
-             : "**Drifting:** the two halves of the window differ by more than 3 standard errors in " + drifting +
+             : "**Drifting:** the two halves of the window differ by more than 3 standard errors in " +
+                   drifting +
                    ": the flow is still changing, so the window's mean is not its steady value (a longer "
                    "run, or a later window, is needed; docs/analysis.md \"Stationarity\").");
+    if (!later.empty()) {
+      para(
+          "Where the averaged quantities stop relaxing (MSER-5 truncation, the latest over ⟨Q_p⟩, thickness, "
+          "contact counts, coverage and lubricant height): " +
+          later +
+          ". Their means from there: `powderflow merge CASE/analysis --from T -o DIR` (scalars), or "
+          "`powderflow analyze --from T` on the trajectory.");
+    }
   }
 
   heading("## Steady state: kinetic energy");

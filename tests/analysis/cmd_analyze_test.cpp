@@ -210,6 +210,14 @@ TEST(AnalyzeCommand, StationarityComparesTheWindowsHalves) {
   EXPECT_GT(at(ramp, {"stationarity", "flow_rate_bulk", "z"}), 3);
   EXPECT_EQ(at(ramp, {"stationarity", "n_pp", "z"}), 0);
   EXPECT_EQ(at(steady, {"stationarity", "flow_rate_bulk", "z"}), 0);
+  // MSER-5 over 64 instants (12 batches): a ramp never settles (cut at the
+  // half-way limit, instant 30 = t 0.30); a constant is not cut. The latest
+  // start over the quantities is the ramp's.
+  EXPECT_TRUE(ramp.find("stationarity")->find("flow_rate_bulk")->find("mser_at_limit")->as_bool());
+  EXPECT_NEAR(at(ramp, {"stationarity", "flow_rate_bulk", "mser_start_time"}), 0.30, 1e-12);
+  EXPECT_NEAR(at(ramp, {"stationarity", "suggested_from"}), 0.30, 1e-12);
+  EXPECT_EQ(at(steady, {"stationarity", "flow_rate_bulk", "mser_start_time"}), 0.0);
+  EXPECT_FALSE(steady.find("stationarity")->find("flow_rate_bulk")->find("mser_at_limit")->as_bool());
   // Segregation: the lattice's layers at z = 0.5, 1.5, 2.5; no lubricant.
   EXPECT_NEAR(at(steady, {"segregation", "height_bulk", "mean"}), 1.5, 1e-12);
   EXPECT_EQ(steady.find("segregation")->find("height_lubricant"), nullptr);

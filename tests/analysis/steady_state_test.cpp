@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <random>
 
 namespace powderflow::analysis {
 namespace {
@@ -55,6 +56,43 @@ TEST(SteadyState, InstantsAreUniform) {
   EXPECT_EQ(select_instants(10, 5, 9), (std::vector<std::size_t>{10, 11, 12, 13, 14}));
   EXPECT_EQ(select_instants(0, 101, 5), (std::vector<std::size_t>{0, 25, 50, 75, 100}));
   EXPECT_EQ(select_instants(0, 11, 3), (std::vector<std::size_t>{0, 5, 10}));
+}
+
+// MSER-5: a transient of 5 sigma for the first 300 of 2000 samples is cut at
+// its end (to within a batch or two: the noise decides the last few); the
+// same noise alone is hardly cut; a ramp has no stationary tail (the least
+// statistic sits at the half-way limit); a relaxation exp(-t/tau) is cut
+// where it has fallen to about the noise.
+TEST(Mser, CutsTheTransientAndNothingElse) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> step(2000), flat(2000), ramp(2000), relax(2000);
+  for (std::size_t i = 0; i < step.size(); ++i) {
+    const double e = noise(rng);
+    step[i] = (i < 300 ? 5.0 : 0.0) + e;
+    flat[i] = 100.0 + e;  // an offset: the statistic must not care
+    ramp[i] = 1e-3 * static_cast<double>(i) + 0.01 * e;
+    relax[i] = 16000.0 + 20.0 * std::exp(-static_cast<double>(i) / 100.0) + e;
+  }
+  const Truncation s = mser_truncation(step);
+  EXPECT_EQ(s.batches, 400u);
+  EXPECT_GE(s.first, 295u);
+  EXPECT_LE(s.first, 320u);
+  EXPECT_FALSE(s.at_limit);
+  const Truncation f = mser_truncation(flat);
+  EXPECT_LT(f.first, 200u);  // < 10 % of a stationary series
+  EXPECT_FALSE(f.at_limit);
+  const Truncation r = mser_truncation(ramp);
+  EXPECT_TRUE(r.at_limit);
+  EXPECT_EQ(r.first, 1000u);
+  // 20 exp(-i/100) drops below the batch-mean noise (1/sqrt(5) = 0.45) at i = 380.
+  const Truncation x = mser_truncation(relax);
+  EXPECT_GE(x.first, 250u);
+  EXPECT_LE(x.first, 500u);
+  EXPECT_FALSE(x.at_limit);
+  // Too short for four batches: nothing cut; batch 0 is refused.
+  EXPECT_EQ(mser_truncation(std::vector<double>(19, 1.0)).first, 0u);
+  EXPECT_THROW(mser_truncation(step, 0), std::invalid_argument);
 }
 
 }  // namespace
