@@ -402,8 +402,10 @@ int run(const Settings& s) {
     const io::Json* v = w ? w->find(key) : nullptr;
     return v && v->is_number() ? v->as_number() : NAN;
   };
-  window["from_time"] = std::max(range.from, window_value(segments.front(), "from_time"));
-  window["to_time"] = std::min(range.to, window_value(segments.back(), "to_time"));
+  const double seg_from = window_value(segments.front(), "from_time"),
+               seg_to = window_value(segments.back(), "to_time");
+  window["from_time"] = std::isfinite(range.from) ? std::max(range.from, seg_from) : seg_from;
+  window["to_time"] = std::isfinite(range.to) ? std::min(range.to, seg_to) : seg_to;
   double in_window = 0;
   if (range.narrowed()) {
     // kinetic_energy.csv lists every frame of a segment (a repeated one once).
