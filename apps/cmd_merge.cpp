@@ -404,20 +404,28 @@ int run(const Settings& s) {
   };
   const double seg_from = window_value(segments.front(), "from_time"),
                seg_to = window_value(segments.back(), "to_time");
-  window["from_time"] = std::isfinite(range.from) ? std::max(range.from, seg_from) : seg_from;
-  window["to_time"] = std::isfinite(range.to) ? std::min(range.to, seg_to) : seg_to;
+  window["from_time"] = seg_from;
+  window["to_time"] = seg_to;
   double in_window = 0;
   if (range.narrowed()) {
+    // As analyze --from/--to: the first and last frame inside both windows.
     // kinetic_energy.csv lists every frame of a segment (a repeated one once).
-    double last = -INFINITY;
+    const TimeRange both{std::max(range.from, seg_from), std::min(range.to, seg_to)};
+    double last = -INFINITY, first_in = NAN, last_in = NAN;
     for (const auto& seg : segments) {
       for (const double t : seg.kinetic_energy.column("time")) {
-        if (t > last && range.contains(t)) ++in_window;
+        if (t > last && both.contains(t)) {
+          ++in_window;
+          if (std::isnan(first_in)) first_in = t;
+          last_in = t;
+        }
         last = std::max(last, t);
       }
     }
-    window["narrowed_from"] = range.from;
-    window["narrowed_to"] = range.to;
+    window["from_time"] = first_in;
+    window["to_time"] = last_in;
+    if (std::isfinite(range.from)) window["narrowed_from"] = range.from;
+    if (std::isfinite(range.to)) window["narrowed_to"] = range.to;
     for (const auto& seg : whole) window["profiles_from"].push_back(seg.dir.string());
   } else {
     for (const auto& seg : segments) in_window += window_value(seg, "frames_in_window");

@@ -176,8 +176,9 @@ TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
        {"contacts", "coverage", "flow", "kinetic_energy", "coordination_mean", "stationarity"}) {
     EXPECT_EQ(af.find(section)->dump(), mf.find(section)->dump()) << section;
   }
-  EXPECT_EQ(af.find("window")->find("frames_in_window")->dump(),
-            mf.find("window")->find("frames_in_window")->dump());
+  for (const char* key : {"frames_in_window", "from_time", "to_time", "travel_d_p"}) {
+    EXPECT_EQ(af.find("window")->find(key)->dump(), mf.find("window")->find(key)->dump()) << key;
+  }
   for (const char* name : {"instants.csv", "flow_series.csv", "contacts.csv", "coverage_series.csv"}) {
     EXPECT_EQ(read_text(dir / "whole_from" / name), read_text(dir / "merged_from" / name)) << name;
   }
