@@ -294,26 +294,7 @@ int run(const Settings& s) {
     check_same_settings(segments[0], segments[k]);
     check_continues(segments[k - 1], segments[k]);
   }
-  const fs::path out(s.out_dir);
-  for (const auto& seg : segments) {
-    if (fs::exists(out) && fs::equivalent(out, seg.dir)) {
-      throw std::runtime_error(out.string() + ": is one of the segments; give a new folder");
-    }
-  }
-  {
-    std::vector<fs::path> outputs;
-    for (const char* name : {"summary.json", "instants.csv", "kinetic_energy.csv", "profiles.csv",
-                             "coverage_histogram.csv", "coordination.csv"}) {
-      outputs.push_back(out / name);
-    }
-    for (const char* name : kSeriesFiles) outputs.push_back(out / name);
-    refuse_existing(outputs, s.force);
-    // Replaced with --force: none of the earlier merge's files may survive
-    // unless rewritten (profiles are left out of some merges, below).
-    for (const auto& o : outputs) fs::remove(o);
-  }
-  fs::create_directories(out);
-
+  // Checked before any output is touched (an existing merge survives bad options).
   const TimeRange& range = s.range;
   if (!(range.from < range.to)) {
     throw std::runtime_error("--from " + std::to_string(range.from) + " must be before --to " +
@@ -336,6 +317,26 @@ int run(const Settings& s) {
         << range.to;
     throw std::runtime_error(msg.str());
   }
+  const fs::path out(s.out_dir);
+  for (const auto& seg : segments) {
+    if (fs::exists(out) && fs::equivalent(out, seg.dir)) {
+      throw std::runtime_error(out.string() + ": is one of the segments; give a new folder");
+    }
+  }
+  {
+    std::vector<fs::path> outputs;
+    for (const char* name : {"summary.json", "instants.csv", "kinetic_energy.csv", "profiles.csv",
+                             "coverage_histogram.csv", "coordination.csv"}) {
+      outputs.push_back(out / name);
+    }
+    for (const char* name : kSeriesFiles) outputs.push_back(out / name);
+    refuse_existing(outputs, s.force);
+    // Replaced with --force: none of the earlier merge's files may survive
+    // unless rewritten (profiles are left out of some merges, below).
+    for (const auto& o : outputs) fs::remove(o);
+  }
+  fs::create_directories(out);
+
   table.write_csv(out / "instants.csv");
   const std::int64_t frames = concatenate_series(segments, "kinetic_energy.csv", out, true);
   for (const char* name : kSeriesFiles) {

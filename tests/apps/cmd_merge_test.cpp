@@ -194,8 +194,16 @@ TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
   EXPECT_NE(read_text(log).find("not written (no segment lies wholly in the window)"), std::string::npos)
       << read_text(log);
   EXPECT_FALSE(fs::exists(dir / "merged_from" / "profiles.csv"));
-  EXPECT_EQ(powderflow("merge " + path("seg1_a") + " --from 1e6 -o " + path("empty"), log), 1);
+  // Bad options leave an existing merge as it was, even with --force.
+  const std::string kept = read_text(dir / "merged_from" / "summary.json");
+  EXPECT_EQ(powderflow("merge " + path("seg1_a") + " --from 1e6 -o " + path("merged_from") + " --force", log),
+            1);
   EXPECT_NE(read_text(log).find("lies in --from"), std::string::npos) << read_text(log);
+  EXPECT_EQ(
+      powderflow("merge " + path("seg1_a") + " --from 2 --to 1 -o " + path("merged_from") + " --force", log),
+      1);
+  EXPECT_NE(read_text(log).find("must be before --to"), std::string::npos) << read_text(log);
+  EXPECT_EQ(read_text(dir / "merged_from" / "summary.json"), kept);
 
   // Refusals, each naming what is wrong.
   EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg2_a") + " -o " + path("gap"), log), 1);
