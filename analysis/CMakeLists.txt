@@ -7,6 +7,7 @@ add_library(powderflow_analysis STATIC
   flow/flow.cpp
   averaging/block_average.cpp
   averaging/steady_state.cpp
+  averaging/time_bins.cpp
 )
 add_library(powderflow::analysis ALIAS powderflow_analysis)
 target_include_directories(powderflow_analysis PUBLIC ${PROJECT_SOURCE_DIR})

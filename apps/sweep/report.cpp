@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "analysis/averaging/time_bins.h"
 #include "apps/analysis_summary.h"
 #include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
@@ -634,6 +635,39 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     mean.series.push_back(series("mean coverage", pts, &Point::coverage));
     mean.series.push_back(series("fraction > 90 % coated", pts, &Point::coated));
     chart(mean, "coverage_mean.png", "Mean coverage and fraction of fully coated bulk particles.");
+
+    // Slow drifts the window means hide: lubricant leaving the bulk surfaces
+    // while the kinetic energy is already steady, and the flow rate following.
+    constexpr double kSpan = 10.0;  // tau: the instants' scatter averages out, a 5 % drift shows
+    viz::Chart free;
+    free.title = "free lubricant over the window (10 tau means)";
+    free.x_label = "t (tau)";
+    free.y_label = "fraction of lubricant off the bulk";
+    viz::Chart flow;
+    flow.title = "bulk flow rate over the window (10 tau means)";
+    flow.x_label = "t (tau)";
+    flow.y_label = "Q_p (d_p^3/tau)";
+    for (const auto& r : results) {
+      const std::string label = x_name + " = " + r.c->value_text;
+      const Csv q = read_csv(r.c->dir / "analysis" / "flow_series.csv");
+      const analysis::TimeBins qb = analysis::time_bin_means(q.column("time"), q.column("flow_rate_bulk"), kSpan);
+      flow.series.push_back({.label = label, .x = qb.time, .y = qb.mean});
+      const auto lubricant = static_cast<double>(r.c->scene.lubricant.count);
+      if (lubricant <= 0) continue;
+      const Csv c = read_csv(r.c->dir / "analysis" / "coverage_series.csv");
+      std::vector<double> fraction = c.column("free_lubricant");
+      for (double& f : fraction) f /= lubricant;
+      const analysis::TimeBins fb = analysis::time_bin_means(c.column("time"), fraction, kSpan);
+      free.series.push_back({.label = label, .x = fb.time, .y = fb.mean});
+    }
+    if (!free.series.empty()) {
+      chart(free, "free_lubricant_series.png",
+            "Fraction of the lubricant touching no bulk particle, in 10 τ means over each case's window "
+            "(coverage_series.csv).");
+    }
+    chart(flow, "flow_rate_series.png",
+          "Bulk flow rate in 10 τ means over each case's window (flow_series.csv): a drift here with a steady "
+          "kinetic energy is the structure still relaxing.");
   }
 
   // Profiles and layer thickness.

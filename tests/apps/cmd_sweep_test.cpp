@@ -155,6 +155,9 @@ TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   EXPECT_TRUE(fs::exists(out() / "figures" / "fig3_snapshot_0.png"));
   EXPECT_TRUE(fs::exists(out() / "figures" / "fig3_snapshot_100.png"));
   EXPECT_FALSE(fs::exists(out() / "figures" / "fig3_snapshot_10.png"));
+  // The drifts over the window: free lubricant (cases with lubricant) and flow rate.
+  EXPECT_NE(md.find("](figures/free_lubricant_series.png)"), std::string::npos);
+  EXPECT_NE(md.find("](figures/flow_rate_series.png)"), std::string::npos);
   // 0.04 tau of flow is far from steady: the report must say so.
   EXPECT_NE(md.find("**Not steady:**"), std::string::npos);
   // ... and the flow, accelerating from rest, is faster in the second half of the window.
@@ -194,7 +197,7 @@ TEST_F(TinySweep, HtmlIsSelfContainedAndEmbedsTheSameImages) {
     embedded.push_back(html.substr(begin, html.find('"', begin) - begin));
   }
   ASSERT_EQ(embedded.size(), files.size());
-  ASSERT_GE(files.size(), 10u);  // KE, Figs. 2, 3 (x2), 4, coverage x2, profiles x2, thickness
+  ASSERT_GE(files.size(), 12u);  // KE, Figs. 2, 3 (x2), 4, coverage x2, series x2, profiles x2, thickness
   for (std::size_t k = 0; k < files.size(); ++k) {
     EXPECT_EQ(decode_base64(embedded[k]), read_text(out() / files[k])) << files[k];
   }
