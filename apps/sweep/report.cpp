@@ -363,6 +363,18 @@ const Point* point_at(const std::vector<Point>& pts, double x) {
 
 }  // namespace
 
+// The share of a case's lubricant touching no bulk particle, in means over
+// consecutive spans of its window (none without lubricant).
+constexpr double kSeriesSpan = 10.0;  // tau: the instants' scatter averages out, a 5 % drift shows
+analysis::TimeBins free_lubricant_spans(const CaseResult& r) {
+  const auto lubricant = static_cast<double>(r.c->scene.lubricant.count);
+  if (lubricant <= 0) return {};
+  const Csv c = read_csv(r.c->dir / "analysis" / "coverage_series.csv");
+  std::vector<double> fraction = c.column("free_lubricant");
+  for (double& f : fraction) f /= lubricant;
+  return analysis::time_bin_means(c.column("time"), fraction, kSeriesSpan);
+}
+
 void write_report(const Plan& plan, const std::vector<Case>& cases) {
   std::vector<CaseResult> results;
   for (const auto& c : cases) results.push_back(load_result(c));
@@ -638,7 +650,6 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
 
     // Slow drifts the window means hide: lubricant leaving the bulk surfaces
     // while the kinetic energy is already steady, and the flow rate following.
-    constexpr double kSpan = 10.0;  // tau: the instants' scatter averages out, a 5 % drift shows
     viz::Chart free;
     free.title = "free lubricant over the window (10 tau means)";
     free.x_label = "t (tau)";
@@ -650,15 +661,11 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     for (const auto& r : results) {
       const std::string label = x_name + " = " + r.c->value_text;
       const Csv q = read_csv(r.c->dir / "analysis" / "flow_series.csv");
-      const analysis::TimeBins qb = analysis::time_bin_means(q.column("time"), q.column("flow_rate_bulk"), kSpan);
+      const analysis::TimeBins qb =
+          analysis::time_bin_means(q.column("time"), q.column("flow_rate_bulk"), kSeriesSpan);
       flow.series.push_back({.label = label, .x = qb.time, .y = qb.mean});
-      const auto lubricant = static_cast<double>(r.c->scene.lubricant.count);
-      if (lubricant <= 0) continue;
-      const Csv c = read_csv(r.c->dir / "analysis" / "coverage_series.csv");
-      std::vector<double> fraction = c.column("free_lubricant");
-      for (double& f : fraction) f /= lubricant;
-      const analysis::TimeBins fb = analysis::time_bin_means(c.column("time"), fraction, kSpan);
-      free.series.push_back({.label = label, .x = fb.time, .y = fb.mean});
+      const analysis::TimeBins fb = free_lubricant_spans(r);
+      if (!fb.mean.empty()) free.series.push_back({.label = label, .x = fb.time, .y = fb.mean});
     }
     if (!free.series.empty()) {
       chart(free, "free_lubricant_series.png",
@@ -796,6 +803,30 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
       } else {
         t.rows.push_back({"Fig. 3", "flow expands to 2–3× the base thickness at N_r = 300",
                           "no N_r = 0 and 300 pair", verdict("not testable", "needs N_r = 0 and 300")});
+      }
+    }
+    // Adhesion: the paper's lubricant stays on the bulk (cohesion) up to the peak;
+    // beyond it free lubricant is expected (n_ll rising fastest).
+    {
+      constexpr double kFreeAtMost = 0.05;
+      std::string ours, off;
+      for (const auto& r : results) {
+        if (r.c->value > 300) continue;
+        const analysis::TimeBins fb = free_lubricant_spans(r);
+        if (fb.mean.empty()) continue;
+        const std::string span = fmt(100 * fb.mean.front(), 2) + " % → " + fmt(100 * fb.mean.back(), 2) + " %";
+        ours += std::string(ours.empty() ? "" : "; ") + "N_r = " + r.c->value_text + ": " + span;
+        if (fb.mean.back() > kFreeAtMost) off += std::string(off.empty() ? "" : ", ") + r.c->value_text;
+      }
+      if (!ours.empty()) {
+        t.rows.push_back(
+            {"text (Fig. 3)", "lubricant adheres to the bulk by cohesion and stays dispersed (N_r ≤ 300)",
+             "lubricant off the bulk, first → last 10 τ of the window: " + ours,
+             off.empty() ? verdict("agree", "at most 5 % of the lubricant is off the bulk at the end of every "
+                                            "window")
+                         : verdict("disagree", "more than 5 % of the lubricant is off the bulk at the end of the "
+                                               "window at N_r = " +
+                                                   off + " (chart above; docs/physics.md on the bond energy)")});
       }
     }
     // Coating at 300.

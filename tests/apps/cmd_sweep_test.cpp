@@ -158,6 +158,13 @@ TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   // The drifts over the window: free lubricant (cases with lubricant) and flow rate.
   EXPECT_NE(md.find("](figures/free_lubricant_series.png)"), std::string::npos);
   EXPECT_NE(md.find("](figures/flow_rate_series.png)"), std::string::npos);
+  // ... and the comparison judges the paper's adhesion by them.
+  const auto adhesion = md.find("| lubricant adheres to the bulk by cohesion and stays dispersed (N_r ≤ 300) |");
+  ASSERT_NE(adhesion, std::string::npos);
+  const std::string row = md.substr(adhesion, md.find('\n', adhesion) - adhesion);
+  EXPECT_NE(row.find("N_r = 10: "), std::string::npos) << row;
+  EXPECT_NE(row.find("N_r = 100: "), std::string::npos) << row;
+  EXPECT_TRUE(row.find("**agree**") != std::string::npos || row.find("**disagree**") != std::string::npos) << row;
   // 0.04 tau of flow is far from steady: the report must say so.
   EXPECT_NE(md.find("**Not steady:**"), std::string::npos);
   // ... and the flow, accelerating from rest, is faster in the second half of the window.
