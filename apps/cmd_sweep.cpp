@@ -14,7 +14,8 @@ namespace powderflow::apps {
 
 int cmd_sweep(const Args& args) {
   po::options_description opts(
-      "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR [--set key=value ...] [--threads N]\n"
+      "powderflow sweep SCENE.ini --vary KEY=v1,v2,... [--with KEY2=w1,w2,...] --out DIR [--set key=value ...] "
+      "[--threads N]\n"
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
@@ -23,10 +24,13 @@ int cmd_sweep(const Args& args) {
       "  next session or machine in DIR/case_*/carry, a few MB per case)\n"
       "A rerun with the same arguments skips finished cases and continues an interrupted one");
   std::string scene_path, vary, out, ingest;
-  std::vector<std::string> overrides;
+  std::vector<std::string> overrides, with;
   int threads = 1;
   opts.add_options()("help,h", "this help")("scene", po::value(&scene_path), "scene file")(
       "vary", po::value(&vary), "scene key and values, e.g. lubricant.number_ratio=0,100,300")(
+      "with", po::value(&with)->composing(),
+      "a key set alongside --vary, one value per case, e.g. cohesion.lubricant-bed=8e4,1e5 with --vary "
+      "cohesion.bulk-lubricant=8e4,1e5")(
       "out,o", po::value(&out), "sweep folder")("set", po::value(&overrides)->composing(),
                                                 "override a scene key in every case")(
       "threads", po::value(&threads)->default_value(1), "OpenMP threads per case")(
@@ -40,9 +44,9 @@ int cmd_sweep(const Args& args) {
 
   sweep::Plan plan;
   if (!ingest.empty()) {
-    if (!scene_path.empty() || !vary.empty() || !out.empty() || !overrides.empty()) {
+    if (!scene_path.empty() || !vary.empty() || !with.empty() || !out.empty() || !overrides.empty()) {
       throw std::runtime_error(
-          "--ingest DIR reads the plan from DIR/sweep.json: give no scene, --vary, --out or --set");
+          "--ingest DIR reads the plan from DIR/sweep.json: give no scene, --vary, --with, --out or --set");
     }
     plan = sweep::read_plan(ingest);
   } else {
@@ -51,6 +55,8 @@ int cmd_sweep(const Args& args) {
     if (out.empty()) throw std::runtime_error("expected --out DIR (see --help)");
     plan.scene_path = scene_path;
     plan.vary = sweep::parse_vary(vary);
+    for (const auto& w : with) plan.with.push_back(sweep::parse_vary(w, "--with", false));
+    sweep::check_with(plan);
     plan.overrides = overrides;
     plan.out = out;
   }

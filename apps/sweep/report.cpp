@@ -414,6 +414,10 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     std::string cmd = "powderflow sweep " + plan.scene_path + " --vary " + plan.vary.key + "=";
     for (std::size_t k = 0; k < plan.vary.value_texts.size(); ++k)
       cmd += (k ? "," : "") + plan.vary.value_texts[k];
+    for (const auto& w : plan.with) {
+      cmd += " --with " + w.key + "=";
+      for (std::size_t k = 0; k < w.value_texts.size(); ++k) cmd += (k ? "," : "") + w.value_texts[k];
+    }
     cmd += " --out " + plan.out.string();
     for (const auto& o : plan.overrides) cmd += " --set " + o;
     para("Made by `" + cmd +

@@ -217,10 +217,10 @@ void write_case_info(const Case& c, const Plan& plan, io::Json run, bool steady,
 
 }  // namespace
 
-Vary parse_vary(const std::string& text) {
+Vary parse_vary(const std::string& text, const std::string& option, bool distinct) {
   const auto eq = text.find('=');
   if (eq == std::string::npos) {
-    throw std::runtime_error("--vary '" + text +
+    throw std::runtime_error(option + " '" + text +
                              "': expected key=v1,v2,..., e.g. lubricant.number_ratio=0,100,300");
   }
   Vary v;
@@ -228,7 +228,7 @@ Vary parse_vary(const std::string& text) {
   bool known = false;
   for (const auto& k : io::scene_keys()) known = known || k.key == v.key;
   if (!known) {
-    throw std::runtime_error("--vary: unknown scene key '" + v.key +
+    throw std::runtime_error(option + ": unknown scene key '" + v.key +
                              "' (see docs/scene-format.md for the keys)");
   }
   std::stringstream list(text.substr(eq + 1));
@@ -243,19 +243,34 @@ Vary parse_vary(const std::string& text) {
       used = 0;
     }
     if (item.empty() || used != item.size() || !std::isfinite(x)) {
-      throw std::runtime_error("--vary " + v.key + ": '" + item + "' is not a number (expected e.g. " +
+      throw std::runtime_error(option + " " + v.key + ": '" + item + "' is not a number (expected e.g. " +
                                v.key + "=0,100,300)");
     }
-    if (std::find(v.values.begin(), v.values.end(), x) != v.values.end()) {
-      throw std::runtime_error("--vary " + v.key + ": value " + item + " given twice");
+    if (distinct && std::find(v.values.begin(), v.values.end(), x) != v.values.end()) {
+      throw std::runtime_error(option + " " + v.key + ": value " + item + " given twice");
     }
     v.value_texts.push_back(item);
     v.values.push_back(x);
   }
   if (v.values.empty() || text.back() == ',') {
-    throw std::runtime_error("--vary " + v.key + ": expected a comma-separated list of numbers after '='");
+    throw std::runtime_error(option + " " + v.key + ": expected a comma-separated list of numbers after '='");
   }
   return v;
+}
+
+void check_with(const Plan& plan) {
+  std::vector<std::string> keys{plan.vary.key};
+  for (const auto& w : plan.with) {
+    if (std::find(keys.begin(), keys.end(), w.key) != keys.end()) {
+      throw std::runtime_error("--with " + w.key + ": the key is already varied");
+    }
+    keys.push_back(w.key);
+    if (w.values.size() != plan.vary.values.size()) {
+      throw std::runtime_error("--with " + w.key + ": " + std::to_string(w.values.size()) +
+                               " values, expected one per --vary value (" +
+                               std::to_string(plan.vary.values.size()) + ")");
+    }
+  }
 }
 
 std::vector<Case> make_cases(const Plan& plan) {
@@ -266,7 +281,9 @@ std::vector<Case> make_cases(const Plan& plan) {
     c.value = plan.vary.values[k];
     c.dir = plan.out / ("case_" + plan.vary.key + "=" + c.value_text);
     auto overrides = plan.overrides;
-    overrides.push_back(plan.vary.key + "=" + c.value_text);  // last: the varied key wins over --set
+    // Last: the varied keys win over --set.
+    for (const auto& w : plan.with) overrides.push_back(w.key + "=" + w.value_texts[k]);
+    overrides.push_back(plan.vary.key + "=" + c.value_text);
     c.scene = io::read_scene(plan.scene_path, overrides);
     cases.push_back(std::move(c));
   }
@@ -290,6 +307,12 @@ io::Json plan_json(const Plan& plan, bool with_run_length) {
                                : fs::path(plan.scene_path).filename().string();
   j["key"] = plan.vary.key;
   for (const auto& v : plan.vary.value_texts) j["values"].push_back(v);
+  for (const auto& w : plan.with) {  // absent without --with: older sweep folders compare equal
+    io::Json one;
+    one["key"] = w.key;
+    for (const auto& v : w.value_texts) one["values"].push_back(v);
+    j["with"].push_back(std::move(one));
+  }
   j["overrides"] = io::Json::array();
   for (const auto& o : plan.overrides) {
     if (with_run_length || !sets_run_length(o)) j["overrides"].push_back(o);
@@ -330,6 +353,19 @@ Plan read_plan(const fs::path& out) {
   for (const auto& v : field("values").as_array()) vary += v.as_string() + ",";
   vary.pop_back();
   plan.vary = parse_vary(vary);
+  if (const io::Json* with = j.find("with")) {
+    for (const auto& w : with->as_array()) {
+      const io::Json* key = w.find("key");
+      const io::Json* values = w.find("values");
+      if (key == nullptr || values == nullptr)
+        throw std::runtime_error(path.string() + ": a \"with\" entry without \"key\" and \"values\"");
+      std::string text = key->as_string() + "=";
+      for (const auto& v : values->as_array()) text += v.as_string() + ",";
+      text.pop_back();
+      plan.with.push_back(parse_vary(text, "--with", false));
+    }
+  }
+  check_with(plan);
   for (const auto& o : field("overrides").as_array()) plan.overrides.push_back(o.as_string());
   return plan;
 }

@@ -1,8 +1,9 @@
-// powderflow sweep: one scene, one key varied over a list of values, each case
+// powderflow sweep: one scene, one key varied over a list of values (others
+// may follow it, --with), each case
 // run (or exported to LIGGGHTS), analysed and gathered into one report.
 //
 // Layout of a sweep folder:
-//   DIR/sweep.json                 the plan (scene, key, values, overrides)
+//   DIR/sweep.json                 the plan (scene, key, values, companions, overrides)
 //   DIR/sweep.log                  one line per case and action (ran, continued, skipped)
 //   DIR/case_<key>=<value>/        scene.ini (resolved), run.h5 or in.scene + data.scene,
 //                                  analysis/ (powderflow analyze output), case.json,
@@ -26,13 +27,17 @@ struct Vary {
   std::vector<double> values;
 };
 
-// Parses "section.key=v1,v2,...". Throws std::runtime_error naming the key or
-// the item for an unknown key, an empty or non-numeric item, or a repeated value.
-Vary parse_vary(const std::string& text);
+// Parses "section.key=v1,v2,...". Throws std::runtime_error naming the option,
+// the key or the item for an unknown key, an empty or non-numeric item, or (when
+// distinct) a repeated value.
+Vary parse_vary(const std::string& text, const std::string& option = "--vary", bool distinct = true);
 
 struct Plan {
   std::string scene_path;
   Vary vary;
+  // --with: keys set alongside the varied one, value k in case k (a bulk-lubricant
+  // cohesion with the lubricant-bed one, say); the cases keep vary's names.
+  std::vector<Vary> with;
   std::vector<std::string> overrides;  // --set, applied to every case
   std::filesystem::path out;
 };
@@ -43,6 +48,9 @@ struct Case {
   std::filesystem::path dir;
   io::Scene scene;
 };
+
+// Throws unless every --with has as many values as --vary and no key is given twice.
+void check_with(const Plan& plan);
 
 // Reads (and so validates) every case's scene.
 std::vector<Case> make_cases(const Plan& plan);

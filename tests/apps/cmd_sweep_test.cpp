@@ -414,6 +414,53 @@ TEST(SweepArguments, BadVaryIsAClearError) {
   }
 }
 
+TEST(SweepArguments, BadWithIsAClearError) {
+  const fs::path dir = scratch("bad_with");
+  const std::string vary = " --vary cohesion.bulk-lubricant=1000,2000";
+  const std::map<std::string, std::string> cases = {
+      {"cohesion.lubricant-bed=10", "1 values, expected one per --vary value (2)"},
+      {"cohesion.lubricant-bed=10,20,30", "3 values, expected one per --vary value (2)"},
+      {"cohesion.bulk-lubricant=10,20", "--with cohesion.bulk-lubricant: the key is already varied"},
+      {"cohesion.lubricant-bd=10,20", "--with: unknown scene key 'cohesion.lubricant-bd'"},
+      {"cohesion.lubricant-bed=10,x", "--with cohesion.lubricant-bed: 'x' is not a number"},
+      {"cohesion.lubricant-bed=10,-20", "lubricant-bed"},  // the scene's own validation
+  };
+  for (const auto& [with, message] : cases) {
+    const fs::path out = dir / "out";
+    EXPECT_EQ(sweep(kScene + vary + " --with " + with + " --out " + out.string(), dir / "log.txt"), 1) << with;
+    const std::string log = read_text(dir / "log.txt");
+    EXPECT_NE(log.find(message), std::string::npos) << with << ": " << log;
+    EXPECT_FALSE(fs::exists(out)) << with << ": a rejected sweep must not create its folder";
+  }
+}
+
+// --with: a second key follows the varied one case by case (values may
+// repeat); the plan, the report's command line and a rerun all know it.
+TEST(Sweep, WithSetsItsKeyAlongsideTheVariedOne) {
+  const fs::path dir = scratch("with");
+  const fs::path out = dir / "out";
+  const std::string args = kScene + " --vary cohesion.bulk-lubricant=1000,2000 --with cohesion.lubricant-bed=10,10" +
+                           " --with lubricant.heaviness=2.4,3 --out " + out.string() + kShort;
+  ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  const std::map<std::string, std::vector<std::string>> expected = {
+      {"case_cohesion.bulk-lubricant=1000", {"bulk-lubricant = 1000\n", "lubricant-bed = 10\n", "heaviness = 2.4\n"}},
+      {"case_cohesion.bulk-lubricant=2000", {"bulk-lubricant = 2000\n", "lubricant-bed = 10\n", "heaviness = 3\n"}},
+  };
+  for (const auto& [name, lines] : expected) {
+    const std::string scene = read_text(out / name / "scene.ini");
+    for (const auto& line : lines) EXPECT_NE(scene.find(line), std::string::npos) << name << " lacks " << line;
+  }
+  EXPECT_NE(read_text(out / "report.md").find("--with cohesion.lubricant-bed=10,10 --with lubricant.heaviness=2.4,3"),
+            std::string::npos);
+  // The same command skips both cases; other --with values are another sweep.
+  ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
+  EXPECT_EQ(read_text(dir / "log2.txt").find("running"), std::string::npos) << read_text(dir / "log2.txt");
+  std::string other = args;
+  other.replace(other.find("lubricant-bed=10,10"), 19, "lubricant-bed=10,20");
+  EXPECT_EQ(sweep(other, dir / "log3.txt"), 1);
+  EXPECT_NE(read_text(dir / "log3.txt").find("holds another sweep"), std::string::npos) << read_text(dir / "log3.txt");
+}
+
 // --liggghts: decks settled in our engine, run by LIGGGHTS under mpirun
 // (run_all.sh) and through the Slurm array script with srun standing in for
 // mpirun, then ingested into the same report.
