@@ -403,6 +403,14 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
                 ": the carried run is complete but no segment analysis was carried with it");
           }
           merge_segments_into(c);
+          // Segments are analysed only inside the steady window: the carried
+          // checkpoint records when it started.
+          const std::optional<double> steady = io::H5mdReader(carried_checkpoint(c).string()).steady_state_time();
+          io::Json run = io::Json::object();
+          run["action"] = "carried: its segments merged, no run here";
+          write_case_info(c, plan, std::move(run), steady.has_value(), steady.value_or(NAN),
+                          "steady state recorded by the engine; merged from " +
+                              std::to_string(carried_segments(c).size()) + " carried segment(s)");
           log_line(plan.out, name + ": analysed (merged its carried segments)");
         } else {
           log_line(plan.out, name + ": skipped (finished: carried to t = " + number_text(carried.last_time) +

@@ -320,6 +320,18 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
       << read_text(dir / "log6.txt");
   EXPECT_NE(read_text(dir / "out" / "report.md").find("fig3_snapshot_0.png"), std::string::npos)
       << "the snapshot comes from the carried checkpoint";
+  // Only carry/ moved (no analysis/, no case.json): merged again, and the report is written.
+  const std::string merged_once = read_text(case_dir / "analysis" / "summary.json");
+  fs::remove_all(case_dir / "analysis");
+  fs::remove(case_dir / "case.json");
+  ASSERT_EQ(sweep(longer, dir / "log6b.txt"), 0) << read_text(dir / "log6b.txt");
+  EXPECT_NE(read_text(dir / "log6b.txt").find(kCase0 + ": analysed (merged its carried segments)"),
+            std::string::npos)
+      << read_text(dir / "log6b.txt");
+  EXPECT_EQ(read_text(case_dir / "analysis" / "summary.json"), merged_once);
+  const io::Json info = io::Json::parse(read_text(case_dir / "case.json"), "case.json");
+  EXPECT_TRUE(info.find("window")->find("steady")->as_bool());
+  EXPECT_NEAR(info.find("window")->find("from_time")->as_number(), at(once, {"window", "from_time"}), 1e-9);
   // The sweep folder moved to another clone: the scene's folder differs, the plan is the same.
   const fs::path moved = dir / "clone" / "examples";
   fs::create_directories(moved);
