@@ -361,8 +361,6 @@ const Point* point_at(const std::vector<Point>& pts, double x) {
   return nullptr;
 }
 
-}  // namespace
-
 // The share of a case's lubricant touching no bulk particle, in means over
 // consecutive spans of its window (none without lubricant).
 constexpr double kSeriesSpan = 10.0;  // tau: the instants' scatter averages out, a 5 % drift shows
@@ -374,6 +372,8 @@ analysis::TimeBins free_lubricant_spans(const CaseResult& r) {
   for (double& f : fraction) f /= lubricant;
   return analysis::time_bin_means(c.column("time"), fraction, kSeriesSpan);
 }
+
+}  // namespace
 
 void write_report(const Plan& plan, const std::vector<Case>& cases) {
   std::vector<CaseResult> results;
@@ -824,7 +824,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
       }
       if (!ours.empty()) {
         t.rows.push_back(
-            {"text (Fig. 3)", "lubricant adheres to the bulk by cohesion and stays dispersed (N_r ≤ 300)",
+            {"text (Fig. 3)", "lubricant adheres to the bulk by cohesion (N_r ≤ 300)",
              "lubricant off the bulk, first → last 10 τ of the window: " + ours,
              off.empty() ? verdict("agree", "at most 5 % of the lubricant is off the bulk at the end of every "
                                             "window")

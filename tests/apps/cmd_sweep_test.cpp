@@ -159,7 +159,7 @@ TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   EXPECT_NE(md.find("](figures/free_lubricant_series.png)"), std::string::npos);
   EXPECT_NE(md.find("](figures/flow_rate_series.png)"), std::string::npos);
   // ... and the comparison judges the paper's adhesion by them.
-  const auto adhesion = md.find("| lubricant adheres to the bulk by cohesion and stays dispersed (N_r ≤ 300) |");
+  const auto adhesion = md.find("| lubricant adheres to the bulk by cohesion (N_r ≤ 300) |");
   ASSERT_NE(adhesion, std::string::npos);
   const std::string row = md.substr(adhesion, md.find('\n', adhesion) - adhesion);
   EXPECT_NE(row.find("N_r = 10: "), std::string::npos) << row;
