@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -406,6 +407,19 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   }
 }
 
+// Each (argument, message): the sweep made by args(argument) exits 1 with the
+// message and creates no folder.
+void expect_clear_errors(const fs::path& dir, const std::map<std::string, std::string>& cases,
+                         const std::function<std::string(const std::string&)>& args) {
+  for (const auto& [arg, message] : cases) {
+    const fs::path out = dir / "out";
+    EXPECT_EQ(sweep(args(arg) + " --out " + out.string(), dir / "log.txt"), 1) << arg;
+    const std::string log = read_text(dir / "log.txt");
+    EXPECT_NE(log.find(message), std::string::npos) << arg << ": " << log;
+    EXPECT_FALSE(fs::exists(out)) << arg << ": a rejected sweep must not create its folder";
+  }
+}
+
 TEST(SweepArguments, BadVaryIsAClearError) {
   const fs::path dir = scratch("bad");
   const std::map<std::string, std::string> cases = {
@@ -417,13 +431,7 @@ TEST(SweepArguments, BadVaryIsAClearError) {
       {"lubricant.number_ratio=0,100,0", "value 0 given twice"},
       {"lubricant.number_ratio=-5", "lubricant.number_ratio"},  // the scene's own validation
   };
-  for (const auto& [vary, message] : cases) {
-    const fs::path out = dir / "out";
-    EXPECT_EQ(sweep(kScene + " --vary " + vary + " --out " + out.string(), dir / "log.txt"), 1) << vary;
-    const std::string log = read_text(dir / "log.txt");
-    EXPECT_NE(log.find(message), std::string::npos) << vary << ": " << log;
-    EXPECT_FALSE(fs::exists(out)) << vary << ": a rejected sweep must not create its folder";
-  }
+  expect_clear_errors(dir, cases, [](const std::string& vary) { return kScene + " --vary " + vary; });
 }
 
 TEST(SweepArguments, BadWithIsAClearError) {
@@ -437,13 +445,7 @@ TEST(SweepArguments, BadWithIsAClearError) {
       {"cohesion.lubricant-bed=10,x", "--with cohesion.lubricant-bed: 'x' is not a number"},
       {"cohesion.lubricant-bed=10,-20", "lubricant-bed"},  // the scene's own validation
   };
-  for (const auto& [with, message] : cases) {
-    const fs::path out = dir / "out";
-    EXPECT_EQ(sweep(kScene + vary + " --with " + with + " --out " + out.string(), dir / "log.txt"), 1) << with;
-    const std::string log = read_text(dir / "log.txt");
-    EXPECT_NE(log.find(message), std::string::npos) << with << ": " << log;
-    EXPECT_FALSE(fs::exists(out)) << with << ": a rejected sweep must not create its folder";
-  }
+  expect_clear_errors(dir, cases, [&](const std::string& with) { return kScene + vary + " --with " + with; });
 }
 
 // --with: a second key follows the varied one case by case (values may
