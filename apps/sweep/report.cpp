@@ -381,6 +381,9 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
   // Ascending in the varied value: the charts are curves over it.
   std::sort(results.begin(), results.end(),
             [](const auto& a, const auto& b) { return a.c->value < b.c->value; });
+  // Read once: the drift chart and the adhesion verdict both use them.
+  std::vector<analysis::TimeBins> free_spans;
+  for (const auto& r : results) free_spans.push_back(free_lubricant_spans(r));
 
   const bool by_number_ratio = plan.vary.key == kNumberRatioKey;
   const std::string x_name = by_number_ratio ? "N_r" : plan.vary.key;
@@ -662,13 +665,14 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     flow.title = "bulk flow rate over the window (10 tau means)";
     flow.x_label = "t (tau)";
     flow.y_label = "Q_p (d_p^3/tau)";
-    for (const auto& r : results) {
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      const CaseResult& r = results[k];
       const std::string label = x_name + " = " + r.c->value_text;
       const Csv q = read_csv(r.c->dir / "analysis" / "flow_series.csv");
       const analysis::TimeBins qb =
           analysis::time_bin_means(q.column("time"), q.column("flow_rate_bulk"), kSeriesSpan);
       flow.series.push_back({.label = label, .x = qb.time, .y = qb.mean});
-      const analysis::TimeBins fb = free_lubricant_spans(r);
+      const analysis::TimeBins& fb = free_spans[k];
       if (!fb.mean.empty()) free.series.push_back({.label = label, .x = fb.time, .y = fb.mean});
     }
     if (!free.series.empty()) {
@@ -814,9 +818,10 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     {
       constexpr double kFreeAtMost = 0.05;
       std::string ours, off;
-      for (const auto& r : results) {
+      for (std::size_t k = 0; k < results.size(); ++k) {
+        const CaseResult& r = results[k];
+        const analysis::TimeBins& fb = free_spans[k];
         if (r.c->value > 300) continue;
-        const analysis::TimeBins fb = free_lubricant_spans(r);
         if (fb.mean.empty()) continue;
         const std::string span = fmt(100 * fb.mean.front(), 2) + " % → " + fmt(100 * fb.mean.back(), 2) + " %";
         ours += std::string(ours.empty() ? "" : "; ") + "N_r = " + r.c->value_text + ": " + span;
