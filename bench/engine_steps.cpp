@@ -5,8 +5,12 @@
 //       their number), remove the walls and write the state to STATE
 //   bench_engine_steps deck SCENE STATE IN_FILE STEPS DUMP_EVERY [key=value ...]
 //       the LIGGGHTS deck (IN_FILE and data.scene beside it) starting from STATE
+//       (or from a checkpoint's particles: LIGGGHTS starts without its contact history)
 //   bench_engine_steps run SCENE STATE STEPS THREADS [key=value ...]
-//       STEPS flow steps from STATE on THREADS threads; prints one line of figures
+//       STEPS flow steps from STATE on THREADS threads; prints one line of figures.
+//       STATE may also be a trajectory's checkpoint (NAME.h5): the run continues
+//       it, contact history included — a flowing state, which is what a sweep's
+//       steps cost (a settled state has fewer contacts and rebuilds).
 // The overrides of deck and run should set the same run.time_step (the paper's 1e-5).
 #include <omp.h>
 #include <sys/resource.h>
@@ -19,6 +23,7 @@
 #include <vector>
 
 #include "bench/bench_state.h"
+#include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
 #include "io/scene.h"
 #include "sim/engine.h"
@@ -40,6 +45,23 @@ std::size_t mobile_count(const pf::io::Frame& f) {
   std::size_t mobile = 0;
   for (auto s : f.particles.species) mobile += s != pf::io::kBed;
   return mobile;
+}
+
+int report_run(pf::sim::Engine engine, std::size_t mobile, long steps, int threads) {
+  const std::size_t rebuilds_before = engine.num_rebuilds();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long s = 0; s < steps; ++s) engine.step();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf(
+      "powderflow threads=%d mobile=%zu pairs=%zu contacts=%zu steps=%ld seconds=%.4f "
+      "particle_steps_per_s=%.4g "
+      "peak_rss_mb=%.1f rebuilds=%zu\n",
+      threads, mobile, engine.neighbors().num_pairs(), engine.num_contacts(), steps, seconds,
+      static_cast<double>(mobile) * static_cast<double>(steps) / seconds, usage.ru_maxrss / 1024.0,
+      engine.num_rebuilds() - rebuilds_before);
+  return 0;
 }
 
 }  // namespace
@@ -68,7 +90,20 @@ int main(int argc, char** argv) {
                   state_path.c_str());
       return 0;
     }
-    const pf::io::Frame start = pf::bench::read_state(state_path);
+    const bool from_checkpoint = state_path.ends_with(".h5");
+    if (mode == "run" && from_checkpoint) {
+      const long steps = std::atol(argv[4]);
+      omp_set_num_threads(std::atoi(argv[5]));
+      std::size_t mobile = 0;
+      pf::sim::Engine engine = [&] {  // the checkpoint is freed before the run, as in `powderflow run`
+        const pf::io::Checkpoint checkpoint = pf::io::H5mdReader(state_path).read_checkpoint();
+        mobile = mobile_count(checkpoint.frame);
+        return pf::sim::Engine::from_checkpoint(scene, checkpoint);
+      }();
+      return report_run(std::move(engine), mobile, steps, std::atoi(argv[5]));
+    }
+    const pf::io::Frame start = from_checkpoint ? pf::io::H5mdReader(state_path).read_checkpoint().frame
+                                                : pf::bench::read_state(state_path);
     if (mode == "deck") {
       pf::io::LiggghtsDeckOptions deck;
       deck.run_steps = std::atol(argv[5]);
@@ -81,19 +116,7 @@ int main(int argc, char** argv) {
     omp_set_num_threads(threads);
     pf::sim::Engine engine(scene, start);
     engine.start_flow();
-    const auto t0 = std::chrono::steady_clock::now();
-    for (long s = 0; s < steps; ++s) engine.step();
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    const std::size_t mobile = mobile_count(start);
-    std::printf(
-        "powderflow threads=%d mobile=%zu pairs=%zu contacts=%zu steps=%ld seconds=%.4f "
-        "particle_steps_per_s=%.4g "
-        "peak_rss_mb=%.1f rebuilds=%zu\n",
-        threads, mobile, engine.neighbors().num_pairs(), engine.num_contacts(), steps, seconds,
-        static_cast<double>(mobile) * static_cast<double>(steps) / seconds, usage.ru_maxrss / 1024.0,
-        engine.num_rebuilds());
+    return report_run(std::move(engine), mobile_count(start), steps, threads);
   } catch (const std::exception& e) {
     std::cerr << "bench_engine_steps: " << e.what() << "\n";
     return 1;

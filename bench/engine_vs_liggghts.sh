@@ -3,7 +3,10 @@
 #   bash bench/engine_vs_liggghts.sh [STEPS] [N_r list]      (defaults: 2000, "0 100 300")
 # Environment: BUILD (build dir, default build), REPEATS (3), STEPS_<N_r> (steps for that N_r only),
 #   RUN_DT (1e-5, the paper's), SETTLE_DT (2e-5), SETTLE_<N_r> (settling time in tau; defaults 5, 2, 1 for 0, 100, 300, else 0.5),
-#   STATES (where settled states are kept between runs, default $BUILD/bench-states).
+#   STATES (where settled states are kept between runs, default $BUILD/bench-states),
+#   START_<N_r> (a trajectory with a checkpoint, e.g. a parked sweep case's carry/checkpoint.h5: start
+#   from that flowing state instead of a settled one; powderflow continues it with its contact
+#   history, LIGGGHTS starts from its particles without history).
 # 1. Our engine builds the chute from the scene's seed and settles it inside the side walls at
 #    SETTLE_DT (deterministic: the same state on any thread count); the walls are removed and the
 #    state saved. 2. The LIGGGHTS deck is written from that state at RUN_DT. 3. REPEATS rounds,
@@ -54,7 +57,12 @@ for nr in $nrs; do
   var=SETTLE_$nr
   settle=${!var:-$default_settle}
   state=$states/nr$nr-settle$settle-dt$settle_dt.state
-  if [ ! -f "$state" ]; then
+  var=START_$nr
+  if [ -n "${!var:-}" ]; then
+    state=${!var}
+    [ -f "$state" ] || { echo "engine_vs_liggghts.sh: $var=$state: no such file" >&2; exit 2; }
+    echo "# N_r = $nr starts from the checkpoint of $state" >&2
+  elif [ ! -f "$state" ]; then
     "$bench" settle "$scene" "$state" run.time_step="$settle_dt" fill.settle_time="$settle" >&2
   fi
   dir=$work/nr$nr

@@ -199,6 +199,13 @@ void Engine::start_flow() {
 
 void Engine::rebuild() {
   const io::ContactHistory history = collect_history(list_, p_.id, shear_);
+  // The old list, its springs and force slots are dead from here; freed before
+  // the new list is built they do not add to the peak memory (at N_r = 300
+  // flowing, 79 -> 67 MB; docs/performance.md). compute_forces re-sizes the slots.
+  list_ = NeighborList{};
+  shear_ = PairShear{};
+  for (auto *v : {&pfx_, &pfy_, &pfz_, &pcx_, &pcy_, &pcz_}) std::vector<double>().swap(*v);
+  std::vector<std::uint8_t>().swap(touching_);
   if (reorder_) {
     // Along a Morton curve of the current positions, on cells of the smallest
     // mobile diameter: a lubricant particle's partners lie a few cells away.
