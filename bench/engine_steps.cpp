@@ -93,14 +93,15 @@ int main(int argc, char** argv) {
     const bool from_checkpoint = state_path.ends_with(".h5");
     if (mode == "run" && from_checkpoint) {
       const long steps = std::atol(argv[4]);
-      omp_set_num_threads(std::atoi(argv[5]));
+      const int threads = std::atoi(argv[5]);
+      omp_set_num_threads(threads);
       std::size_t mobile = 0;
       pf::sim::Engine engine = [&] {  // the checkpoint is freed before the run, as in `powderflow run`
         const pf::io::Checkpoint checkpoint = pf::io::H5mdReader(state_path).read_checkpoint();
         mobile = mobile_count(checkpoint.frame);
         return pf::sim::Engine::from_checkpoint(scene, checkpoint);
       }();
-      return report_run(std::move(engine), mobile, steps, std::atoi(argv[5]));
+      return report_run(std::move(engine), mobile, steps, threads);
     }
     const pf::io::Frame start = from_checkpoint ? pf::io::H5mdReader(state_path).read_checkpoint().frame
                                                 : pf::bench::read_state(state_path);
