@@ -91,21 +91,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     const bool from_checkpoint = state_path.ends_with(".h5");
-    if (mode == "run" && from_checkpoint) {
-      const long steps = std::atol(argv[4]);
-      const int threads = std::atoi(argv[5]);
-      omp_set_num_threads(threads);
-      std::size_t mobile = 0;
-      pf::sim::Engine engine = [&] {  // the checkpoint is freed before the run, as in `powderflow run`
-        const pf::io::Checkpoint checkpoint = pf::io::H5mdReader(state_path).read_checkpoint();
-        mobile = mobile_count(checkpoint.frame);
-        return pf::sim::Engine::from_checkpoint(scene, checkpoint);
-      }();
-      return report_run(std::move(engine), mobile, steps, threads);
-    }
-    const pf::io::Frame start = from_checkpoint ? pf::io::H5mdReader(state_path).read_checkpoint().frame
-                                                : pf::bench::read_state(state_path);
     if (mode == "deck") {
+      const pf::io::Frame start = from_checkpoint ? pf::io::H5mdReader(state_path).read_checkpoint().frame
+                                                  : pf::bench::read_state(state_path);
       pf::io::LiggghtsDeckOptions deck;
       deck.run_steps = std::atol(argv[5]);
       deck.dump_every = std::atol(argv[6]);
@@ -115,9 +103,20 @@ int main(int argc, char** argv) {
     const long steps = std::atol(argv[4]);
     const int threads = std::atoi(argv[5]);
     omp_set_num_threads(threads);
-    pf::sim::Engine engine(scene, start);
-    engine.start_flow();
-    return report_run(std::move(engine), mobile_count(start), steps, threads);
+    std::size_t mobile = 0;
+    pf::sim::Engine engine = [&] {  // the start is freed before the run, as in `powderflow run`
+      if (from_checkpoint) {
+        const pf::io::Checkpoint checkpoint = pf::io::H5mdReader(state_path).read_checkpoint();
+        mobile = mobile_count(checkpoint.frame);
+        return pf::sim::Engine::from_checkpoint(scene, checkpoint);
+      }
+      const pf::io::Frame start = pf::bench::read_state(state_path);
+      mobile = mobile_count(start);
+      pf::sim::Engine settled(scene, start);
+      settled.start_flow();
+      return settled;
+    }();
+    return report_run(std::move(engine), mobile, steps, threads);
   } catch (const std::exception& e) {
     std::cerr << "bench_engine_steps: " << e.what() << "\n";
     return 1;
