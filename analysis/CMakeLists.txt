@@ -8,6 +8,7 @@ add_library(powderflow_analysis STATIC
   averaging/block_average.cpp
   averaging/steady_state.cpp
   averaging/time_bins.cpp
+  averaging/trend.cpp
 )
 add_library(powderflow::analysis ALIAS powderflow_analysis)
 target_include_directories(powderflow_analysis PUBLIC ${PROJECT_SOURCE_DIR})

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "analysis/averaging/steady_state.h"
+#include "analysis/averaging/trend.h"
 #include "io/frame.h"
 
 namespace fs = std::filesystem;
@@ -98,6 +99,19 @@ BlockEstimate InstantTable::estimate(const std::string& column, std::size_t firs
     if (!std::isnan(values[r][k])) avg.add(values[r][k]);
   }
   return avg.estimate();
+}
+
+InstantTable::Series InstantTable::series(const std::string& column) const {
+  Series out;
+  const auto it = std::find(columns.begin(), columns.end(), column);
+  if (it == columns.end()) return out;
+  const auto k = static_cast<std::size_t>(it - columns.begin());
+  for (std::size_t r = 0; r < values.size(); ++r) {
+    if (std::isnan(values[r][k])) continue;
+    out.time.push_back(time[r]);
+    out.value.push_back(values[r][k]);
+  }
+  return out;
 }
 
 double InstantTable::sum(const std::string& column) const {
@@ -242,6 +256,21 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
                           "phi_reference", "surface_velocity", "mean_velocity_bulk"}) {
     fl[key] = est(key);
   }
+  if (table.has("slip_velocity")) {
+    fl["slip_velocity"] = est("slip_velocity");
+    const double v_s = table.estimate("surface_velocity").mean;
+    if (v_s > 0) fl["slip_fraction"] = table.estimate("slip_velocity").mean / v_s;
+  }
+  // A steady flow has no trend in the bulk's mean velocity; a plug sliding
+  // on a bed it cannot grip accelerates at a constant rate (docs/analysis.md "Trend").
+  if (const auto v = table.series("mean_velocity_bulk"); v.time.size() >= 3) {
+    const analysis::Trend a = analysis::linear_trend(v.time, v.value);
+    io::Json& j = fl["acceleration_bulk"];
+    j["slope"] = a.slope;
+    j["std_error"] = a.std_error;
+    j["z"] = a.std_error > 0 ? a.slope / a.std_error : (a.slope == 0 ? 0.0 : NAN);
+    j["inefficiency"] = a.inefficiency;
+  }
   // The paper averages over >= 2000 d_p of mean travel: the window's travel.
   summary["window"]["travel_d_p"] = table.estimate("mean_velocity_bulk").mean *
                                     (table.time.empty() ? 0.0 : table.time.back() - table.time.front());
@@ -269,21 +298,13 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
     j["z"] = spread > 0 ? (b.mean - a.mean) / spread : (b.mean == a.mean ? 0.0 : NAN);
     // Where the quantity itself stops relaxing (MSER-5): a window start to try
     // (`analyze --from`, `merge --from`) when the halves disagree.
-    std::vector<double> series;
-    std::vector<double> times;
-    const std::size_t c = static_cast<std::size_t>(
-        std::find(table.columns.begin(), table.columns.end(), key) - table.columns.begin());
-    for (std::size_t r = 0; r < table.values.size(); ++r) {
-      if (std::isnan(table.values[r][c])) continue;
-      series.push_back(table.values[r][c]);
-      times.push_back(table.time[r]);
-    }
-    const analysis::Truncation cut = analysis::mser_truncation(series);
+    const InstantTable::Series series = table.series(key);
+    const analysis::Truncation cut = analysis::mser_truncation(series.value);
     if (cut.batches >= 4) {
-      j["mser_start_time"] = times[cut.first];
+      j["mser_start_time"] = series.time[cut.first];
       j["mser_at_limit"] = cut.at_limit;
-      if (!latest_start || times[cut.first] > *latest_start) {
-        latest_start = times[cut.first];
+      if (!latest_start || series.time[cut.first] > *latest_start) {
+        latest_start = series.time[cut.first];
         latest_key = key;
       }
     }

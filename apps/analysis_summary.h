@@ -44,6 +44,11 @@ struct InstantTable {
   // Over rows [first, last) only.
   analysis::BlockEstimate estimate(const std::string& column, std::size_t first, std::size_t last) const;
   double sum(const std::string& column) const;
+  // The column's defined cells and their times.
+  struct Series {
+    std::vector<double> time, value;
+  };
+  Series series(const std::string& column) const;
   double mean_interval() const;  // tau between instants; 0 for one instant
 
   // Round-trip exact (17 significant digits): merging segments reproduces the
@@ -59,7 +64,7 @@ std::string pair_key(int a, int b);
 const std::vector<std::pair<int, int>>& species_pairs();
 
 // Adds the time-averaged sections of summary.json from the table: contacts,
-// coordination_mean, coverage, flow, kinetic_energy, window.travel_d_p,
+// coordination_mean, coverage, flow (slip and the bulk's acceleration included), kinetic_energy, window.travel_d_p,
 // stationarity (the window's halves compared) and, with a reference run
 // (folder or summary.json), flow_rate_ratio.
 void add_summary_estimates(io::Json& summary, const InstantTable& table,

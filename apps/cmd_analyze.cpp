@@ -457,6 +457,7 @@ int run(const Settings& s) {
         put("base", flow.base);
         put("phi_reference", flow.phi_reference);
         put("surface_velocity", flow.surface_velocity);
+        if (std::isfinite(flow.slip_velocity)) put("slip_velocity", flow.slip_velocity);
         double bulk_mass = 0, bulk_momentum = 0;
         for (std::size_t i = 0; i < p.size(); ++i) {
           if (p.species[i] != io::kBulk) continue;
@@ -584,7 +585,16 @@ int run(const Settings& s) {
             << "  n_pp = " << table.estimate("n_pp").mean << ", n_pl = " << table.estimate("n_pl").mean
             << ", n_ll = " << table.estimate("n_ll").mean << "\n"
             << "  coverage = " << table.estimate("coverage_mean").mean << " +- "
-            << table.estimate("coverage_mean").std_error << "\n  results in " << out.string() << "\n";
+            << table.estimate("coverage_mean").std_error << "\n";
+  if (const io::Json* a = summary["flow"].find("acceleration_bulk")) {
+    std::cout << "  bulk acceleration = " << a->find("slope")->as_number() << " +- "
+              << a->find("std_error")->as_number() << " d_p/tau^2";
+    if (const io::Json* slip = summary["flow"].find("slip_fraction")) {
+      std::cout << ", slip at the bed = " << slip->as_number() << " of the surface velocity";
+    }
+    std::cout << "\n";
+  }
+  std::cout << "  results in " << out.string() << "\n";
   return 0;
 }
 

@@ -123,6 +123,15 @@ FlowResult compute_flow(const PackingProfile& packing, const VelocityProfile& ve
     }
   }
   out.thickness = std::max(0.0, out.free_surface - out.layer_bottom);
+
+  double weight = 0, momentum = 0;
+  for (int b = 0; b < grid.n_bins && grid.centre(b) <= out.base + 0.5; ++b) {
+    const double v = vx[static_cast<std::size_t>(b)], w = packing.phi[io::kBulk][static_cast<std::size_t>(b)];
+    if (std::isnan(v) || !(w > 0)) continue;
+    weight += w;
+    momentum += w * v;
+  }
+  out.slip_velocity = weight > 0 ? momentum / weight : std::numeric_limits<double>::quiet_NaN();
   return out;
 }
 

@@ -13,6 +13,10 @@
 //   layer bottom  z_b = lowest height >= b where bulk v_x reaches
 //                 velocity_fraction * v_s (b itself if the first bin above b does)
 //   thickness     h = z_s - z_b (0 when v_s <= 0)
+//   slip          v_b = bulk v_x averaged (weight phi_bulk) over the bins with
+//                 centres at most d_p/2 above b: the bulk touching the bed,
+//                 spheres sunk in its pockets included. v_b / v_s near 1 is a
+//                 plug sliding on the bed (NaN: no bulk there)
 //   flow rate     Q_p = L_y sum_bins phi_bulk(z) v_x,bulk(z) dz, d_p^3/tau
 //                 (= sum_i V_i v_x,i / L_x for bulk particles inside the grid)
 #pragma once
@@ -36,6 +40,7 @@ struct FlowResult {
   double layer_bottom = 0;
   double thickness = 0;
   double flow_rate = 0;
+  double slip_velocity = 0;
 };
 
 // Top of the bed (mean z + r of bed particles); NaN without bed particles.

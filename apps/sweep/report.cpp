@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <sstream>
 
@@ -500,6 +501,43 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
           ". Their means from there: `powderflow merge CASE/analysis --from T -o DIR` (scalars), or "
           "`powderflow analyze --from T` on the trajectory.");
     }
+  }
+
+  // A flow the bed cannot hold back has no steady state: it slides and keeps
+  // accelerating (docs/analysis.md "Trend"); mu_eff < tan(theta) says so.
+  heading("## Basal slip and acceleration");
+  {
+    Table t{{x_name, "slip v_b (d_p/τ)", "surface v_s (d_p/τ)", "v_b / v_s", "bulk acceleration (d_p/τ²)",
+             "z", "μ_eff = tan θ − a / (g cos θ)"},
+            {}};
+    std::string accelerating;
+    for (const auto& p : pts) {
+      const auto& r = *p.r;
+      const double a = number_at(r.summary, {"flow", "acceleration_bulk", "slope"}),
+                   a_err = number_at(r.summary, {"flow", "acceleration_bulk", "std_error"}),
+                   z = number_at(r.summary, {"flow", "acceleration_bulk", "z"});
+      const double theta = r.c->scene.inclination_deg * std::numbers::pi / 180, g = r.c->scene.gravity;
+      const double mu = std::tan(theta) - a / (g * std::cos(theta)), mu_err = a_err / (g * std::cos(theta));
+      t.rows.push_back({r.c->value_text, fmt(estimate(r.summary, {"flow", "slip_velocity"})),
+                        fmt(estimate(r.summary, {"flow", "surface_velocity"})),
+                        fmt(number_at(r.summary, {"flow", "slip_fraction"}), 2), fmt(Estimate{a, a_err}), fmt(z, 2),
+                        fmt(Estimate{mu, mu_err})});
+      if (std::abs(z) > 3) {
+        accelerating += std::string(accelerating.empty() ? "" : "; ") + x_name + " = " + r.c->value_text +
+                        " (a = " + fmt(a, 2) + " d_p/τ², μ_eff = " + fmt(mu, 2) + " against tan θ = " +
+                        fmt(std::tan(theta), 3) + ")";
+      }
+    }
+    table(std::move(t));
+    para(accelerating.empty()
+             ? "In every case the bulk's mean velocity has no trend over the window beyond 3 standard errors: "
+               "the bed and the layer's friction hold the flow back as hard as gravity drives it."
+             : "**Accelerating:** the bulk's mean velocity still rises over the window in " + accelerating +
+                   ". The effective friction holding it back is below tan θ, so gravity wins; near v_b / v_s = 1 the "
+                   "layer slides on the bed as a block and there may be no steady state to average at all.");
+    para("Slip v_b: the bulk touching the bed (its material within d_p/2 of the bed top); blank for "
+         "analyses older than the slip column. Acceleration: the least-squares slope of the bulk's mean "
+         "velocity over the window, its error inflated by the residuals' correlation.");
   }
 
   heading("## Steady state: kinetic energy");

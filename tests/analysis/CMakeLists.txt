@@ -1,5 +1,5 @@
 # tests for analysis/ (targets prefixed: sim/ has tests of the same names)
-foreach(name contacts coverage packing profiles flow block_average steady_state time_bins)
+foreach(name contacts coverage packing profiles flow block_average steady_state time_bins trend)
   powderflow_add_test(analysis_${name}_test LABEL unit SOURCES ${name}_test.cpp LIBS powderflow::analysis)
 endforeach()
 powderflow_add_test(analysis_cmd_analyze_test LABEL regression SOURCES cmd_analyze_test.cpp LIBS powderflow::io)

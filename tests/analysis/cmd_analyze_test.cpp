@@ -218,6 +218,15 @@ TEST(AnalyzeCommand, StationarityComparesTheWindowsHalves) {
   EXPECT_NEAR(at(ramp, {"stationarity", "suggested_from"}), 0.30, 1e-12);
   EXPECT_EQ(at(steady, {"stationarity", "flow_rate_bulk", "mser_start_time"}), 0.0);
   EXPECT_FALSE(steady.find("stationarity")->find("flow_rate_bulk")->find("mser_at_limit")->as_bool());
+  // The ramp's bulk accelerates at dv/dt = 0.01 / 0.01 tau = 1 d_p/tau^2, exactly
+  // (no scatter: zero error); the steady lattice not at all. Either is a plug
+  // (every layer at one speed): the bottom layer slips at the surface velocity.
+  EXPECT_NEAR(at(ramp, {"flow", "acceleration_bulk", "slope"}), 1.0, 1e-9);
+  EXPECT_LT(at(ramp, {"flow", "acceleration_bulk", "std_error"}), 1e-9);
+  EXPECT_EQ(at(steady, {"flow", "acceleration_bulk", "slope"}), 0.0);
+  EXPECT_EQ(at(steady, {"flow", "acceleration_bulk", "z"}), 0.0);
+  EXPECT_NEAR(at(steady, {"flow", "slip_velocity", "mean"}), 0.5, 1e-12);
+  EXPECT_NEAR(at(steady, {"flow", "slip_fraction"}), 1.0, 1e-12);
   // Segregation: the lattice's layers at z = 0.5, 1.5, 2.5; no lubricant.
   EXPECT_NEAR(at(steady, {"segregation", "height_bulk", "mean"}), 1.5, 1e-12);
   EXPECT_EQ(steady.find("segregation")->find("height_lubricant"), nullptr);

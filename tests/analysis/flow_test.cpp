@@ -59,6 +59,25 @@ TEST(Flow, ShearedLayerOverAStagnantBase) {
   EXPECT_NEAR(r.flow_rate, 16 * kPi / 6 * sum / 4, 1e-12);
 }
 
+TEST(Flow, SlipIsTheVelocityOfTheBulkTouchingTheBed) {
+  // Layer 0 (z in [1, 2], on the bed top b = 1) moves at 2, layer k at 2 + k:
+  // a sheared layer sliding on the bed. The bins within d_p/2 of b hold only
+  // layer 0, at either binning; a plug slides at its own speed, a layer
+  // resting on the bed does not slip, and bulk held off the bed has no slip.
+  const auto sliding = layered(6, [](int k) { return 2.0 + k; });
+  for (const double width : {1.0, 0.1}) {
+    const auto r = flow_of(sliding, width);
+    EXPECT_NEAR(r.slip_velocity, 2.0, 1e-12) << "bin width " << width;
+  }
+  EXPECT_NEAR(flow_of(layered(4, [](int) { return 0.7; }), 0.1).slip_velocity, 0.7, 1e-12);
+  EXPECT_NEAR(flow_of(layered(8, [](int k) { return k < 3 ? 0.0 : k - 2.0; }), 0.1).slip_velocity, 0.0,
+              1e-12);
+  auto floating = testing::empty_frame(4, 4, 6);
+  testing::add_particle(floating, io::kBed, 0.5, 0.5, 0.5, 0.5);
+  testing::add_particle(floating, io::kBulk, 0.5, 2, 2, 3.5, 1.0);
+  EXPECT_TRUE(std::isnan(flow_of(floating, 0.1).slip_velocity));
+}
+
 TEST(Flow, FlowRateIsTheVolumeFluxForAnyBinning) {
   // Fine bins and a polydisperse, sheared random-ish packing: Q = sum V v / L_x.
   auto f = testing::empty_frame(5, 5, 8);

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -149,7 +150,8 @@ TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   for (const char* section : {"## Results per case", "## Steady state: kinetic energy", "## Fig. 2",
                               "## Fig. 3", "## Fig. 4", "## Coating coverage", "fully coated (> 90 %)",
                               "free lubricant", "## Packing-fraction and velocity profiles",
-                              "## Comparison with the paper", "## Run parameters and reductions"}) {
+                              "## Comparison with the paper", "## Run parameters and reductions",
+                              "## Basal slip and acceleration"}) {
     EXPECT_NE(md.find(section), std::string::npos) << "report.md lacks " << section;
   }
   // Fig. 3 shows the paper's N_r that the sweep has: 0 and 100, not 10.
@@ -173,6 +175,14 @@ TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   EXPECT_NE(md.find("**Drifting:**"), std::string::npos);
   EXPECT_NE(md.find("rises with N_r up to the peak (N_r ≤ 300)"), std::string::npos) << "three cases below 300";
   EXPECT_GT(at(summary_of(out() / kCase0), {"stationarity", "flow_rate_bulk", "z"}), 3);
+  // ... its bulk speeding up, named in the slip table's verdict. In 0.04 tau
+  // the spheres have not yet fallen from the fill lattice onto the bed: free
+  // fall along the slope, a = g sin 24 deg, mu_eff = 0.
+  EXPECT_GT(at(summary_of(out() / kCase0), {"flow", "acceleration_bulk", "z"}), 3);
+  EXPECT_NEAR(at(summary_of(out() / kCase0), {"flow", "acceleration_bulk", "slope"}),
+              std::sin(24 * std::numbers::pi / 180), 1e-6);
+  EXPECT_NE(md.find("**Accelerating:**"), std::string::npos);
+  EXPECT_NE(md.find("N_r = 0 (a = "), std::string::npos);
   // Lubricant counts are N_r x 24 bulk particles (the scene).
   EXPECT_NE(md.find("| 10 | 24 | 240 |"), std::string::npos);
   EXPECT_NE(md.find("| 100 | 24 | 2400 |"), std::string::npos);
