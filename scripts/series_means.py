@@ -5,7 +5,8 @@
 
 From DIR (a powderflow analyze or merge folder): flow_series.csv (Q_p, layer
 thickness), coverage_series.csv (mean coverage, free lubricant; divided by N,
-the run's lubricant count, when given) and instants.csv (n_pp, n_pl), in means
+the run's lubricant count, when given) and instants.csv (n_pp, n_pl, the bulk's mean
+velocity, and the slip at the bed over the surface velocity where the analysis has it), in means
 over spans WIDTH tau long from the first instant — the rule of the sweep
 report's series charts (analysis::time_bin_means). Prints a Markdown table.
 Used for the cohesion scan in docs/results/nr50-cohesion-scan.
@@ -28,6 +29,16 @@ def column(path, name):
         return [(float(r["time"]), float(r[name])) for r in rows]
     except ValueError as e:
         sys.exit(f"series_means: {path}: column {name}: {e}")
+
+
+def optional_ratio(path, num, den):
+    """num / den per instant, [] when the file lacks num (analyses older than it)."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows or num not in rows[0]:
+        return []
+    return [(float(r["time"]), float(r[num]) / float(r[den])) for r in rows
+            if r[num] not in ("", "nan") and float(r[den]) > 0]
 
 
 def span_means(series, width):
@@ -56,7 +67,11 @@ def main():
          1.0 / args.lubricant if args.lubricant > 0 else 1.0, 4 if args.lubricant > 0 else 0),
         ("n_pp", column(f"{d}/instants.csv", "n_pp"), 1.0, 1),
         ("n_pl", column(f"{d}/instants.csv", "n_pl"), 1.0, 0),
+        ("mean v_x (bulk)", column(f"{d}/instants.csv", "mean_velocity_bulk"), 1.0, 2),
     ]
+    slip = optional_ratio(f"{d}/instants.csv", "slip_velocity", "surface_velocity")
+    if slip:
+        cols.append(("v_b / v_s", slip, 1.0, 3))
     means = [(name, span_means(s, args.width), scale, digits) for name, s, scale, digits in cols]
     print("| t (τ) | " + " | ".join(name for name, _, _, _ in means) + " |")
     print("|---" * (len(means) + 1) + "|")
