@@ -11,11 +11,9 @@ namespace powderflow::analysis {
 namespace {
 
 TEST(Trend, ALineComesOutExactlyWithNoError) {
-  std::vector<double> t, y;
-  for (int k = 0; k < 50; ++k) {
-    t.push_back(20.0 + 0.1 * k);
-    y.push_back(0.15 * t.back() - 3.0);
-  }
+  std::vector<double> t(50), y(50);
+  for (std::size_t k = 0; k < t.size(); ++k) t[k] = 20.0 + 0.1 * static_cast<double>(k);
+  for (std::size_t k = 0; k < t.size(); ++k) y[k] = 0.15 * t[k] - 3.0;
   const Trend tr = linear_trend(t, y);
   EXPECT_NEAR(tr.slope, 0.15, 1e-12);
   EXPECT_NEAR(tr.mean_value, 0.15 * tr.mean_time - 3.0, 1e-12);
