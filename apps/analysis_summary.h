@@ -64,9 +64,10 @@ std::string pair_key(int a, int b);
 const std::vector<std::pair<int, int>>& species_pairs();
 
 // Adds the time-averaged sections of summary.json from the table: contacts,
-// coordination_mean, coverage, flow (slip and the bulk's acceleration included), kinetic_energy, window.travel_d_p,
-// stationarity (the window's halves compared) and, with a reference run
-// (folder or summary.json), flow_rate_ratio.
+// coordination_mean, coverage, flow (with the slip at the bed and the bulk's
+// acceleration), kinetic_energy, window.travel_d_p, stationarity (the
+// window's halves compared) and, with a reference run (folder or
+// summary.json), flow_rate_ratio.
 void add_summary_estimates(io::Json& summary, const InstantTable& table,
                            const std::vector<double>& gap_tolerances,
                            const std::optional<std::string>& reference);

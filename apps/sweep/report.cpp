@@ -520,8 +520,8 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
       const double mu = std::tan(theta) - a / (g * std::cos(theta)), mu_err = a_err / (g * std::cos(theta));
       t.rows.push_back({r.c->value_text, fmt(estimate(r.summary, {"flow", "slip_velocity"})),
                         fmt(estimate(r.summary, {"flow", "surface_velocity"})),
-                        fmt(number_at(r.summary, {"flow", "slip_fraction"}), 2), fmt(Estimate{a, a_err}), fmt(z, 2),
-                        fmt(Estimate{mu, mu_err})});
+                        fmt(number_at(r.summary, {"flow", "slip_fraction"}), 2), fmt(Estimate{a, a_err}),
+                        fmt(z, 2), fmt(Estimate{mu, mu_err})});
       if (std::abs(z) > 3) {
         accelerating += std::string(accelerating.empty() ? "" : "; ") + x_name + " = " + r.c->value_text +
                         " (a = " + fmt(a, 2) + " d_p/τ², μ_eff = " + fmt(mu, 2) + " against tan θ = " +

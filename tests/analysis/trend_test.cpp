@@ -67,7 +67,8 @@ TEST(Trend, RejectsShortMismatchedNonFiniteOrOneTime) {
   EXPECT_THROW(linear_trend({0, 1}, {0, 1}), std::invalid_argument);
   EXPECT_THROW(linear_trend({0, 1, 2}, {0, 1}), std::invalid_argument);
   EXPECT_THROW(linear_trend({0, 1, 2}, {0, std::nan(""), 1}), std::invalid_argument);
-  EXPECT_THROW(linear_trend({0, 1, std::numeric_limits<double>::infinity()}, {0, 1, 2}), std::invalid_argument);
+  EXPECT_THROW(linear_trend({0, 1, std::numeric_limits<double>::infinity()}, {0, 1, 2}),
+               std::invalid_argument);
   EXPECT_THROW(linear_trend({1, 1, 1}, {0, 1, 2}), std::invalid_argument);
 }
 

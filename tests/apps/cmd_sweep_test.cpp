@@ -11,12 +11,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <numbers>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <thread>
 #include <vector>
