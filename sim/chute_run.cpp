@@ -93,7 +93,7 @@ void write_output(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene
 
 void flow(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, const RunOptions& options,
           RunSummary& summary, double& stepping_seconds) {
-  const std::int64_t total = steps_for(scene.duration, scene.time_step);
+  const std::int64_t total = engine.step_at(scene.duration);
   const std::int64_t out_every =
       std::max<std::int64_t>(1, std::llround(scene.output_interval / scene.time_step));
   const std::size_t mobile = mobile_count(engine);
@@ -102,7 +102,8 @@ void flow(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, const 
   // (the paper's protocol: run to steady state, then average over a window).
   auto window_complete = [&] {
     const auto t_s = engine.steady_state_time();
-    return scene.after_steady > 0.0 && t_s && engine.time() >= *t_s + scene.after_steady - 0.5 * scene.time_step;
+    return scene.after_steady > 0.0 && t_s &&
+           engine.time() >= *t_s + scene.after_steady - 0.5 * scene.time_step;
   };
   bool done = engine.step_count() >= total || window_complete();
   while (!done) {
@@ -111,7 +112,8 @@ void flow(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, const 
     if (engine.steady_state_just_detected()) writer.set_steady_state_time(*engine.steady_state_time());
     const std::int64_t s = engine.step_count();
     done = s >= total || window_complete();
-    if (s % out_every == 0 || done) write_output(engine, writer, scene, done, summary);
+    if ((s - engine.clock_origin_step()) % out_every == 0 || done)
+      write_output(engine, writer, scene, done, summary);
     if (options.progress && s % kProgressEvery == 0) {
       options.progress(progress_of(engine, false, total, mobile));
     }
@@ -241,7 +243,8 @@ RunSummary continue_chute(const std::string& path, const RunOptions& options) {
 RunSummary continue_chute_into(const std::string& source, const RunOptions& options) {
   const auto t_start = Clock::now();
   if (fs::exists(options.output) && fs::exists(source) && fs::equivalent(options.output, source)) {
-    throw std::runtime_error(options.output + ": is the trajectory being continued; give another file, or "
+    throw std::runtime_error(options.output +
+                             ": is the trajectory being continued; give another file, or "
                              "continue it in place");
   }
   RunSummary summary;

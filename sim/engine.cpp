@@ -171,7 +171,18 @@ Engine Engine::from_checkpoint(const io::Scene &scene, const io::Checkpoint &che
   e.wall_shear_ = distribute_wall_history(kBackingWallId, checkpoint.history, e.p_.id);
   e.trigger_.reset(e.p_);
   e.rebuild_pending_ = false;
+  if (e.time() != checkpoint.frame.time) {
+    // Another time step than the checkpoint's: keep its clock. (The energy
+    // budget's interval since the last check is weighted at the new step
+    // once; its bound is twice the budget, far looser than that.)
+    e.time_origin_ = checkpoint.frame.time;
+    e.step_origin_ = e.step_;
+  }
   return e;
+}
+
+std::int64_t Engine::step_at(double t) const {
+  return step_origin_ + std::max<std::int64_t>(0, std::llround((t - time_origin_) / dt_));
 }
 
 void Engine::set_side_walls(bool on) {
@@ -770,13 +781,14 @@ io::Checkpoint Engine::checkpoint() const {
 
 std::string Engine::state_text() const {
   std::ostringstream out;
-  out << "powderflow-engine-state 1\n";
+  out << "powderflow-engine-state 2\n";
   out << "step " << step_ << "\n";
   out << "flowing " << (flowing_ ? 1 : 0) << "\n";
   out << "ke_start " << hex_double(ke_start_) << "\n";
   out << "gravity_work " << hex_double(gravity_work_) << "\n";
   out << "last_power " << hex_double(last_power_) << "\n";
   out << "last_check_step " << last_check_step_ << "\n";
+  out << "clock_origin " << hex_double(time_origin_) << " " << step_origin_ << "\n";
   // Forces of the last evaluation used the half-step velocity and advanced
   // the shear history: they cannot be recomputed from the frame.
   out << "forces " << p_.size() << "\n";
@@ -804,8 +816,8 @@ void Engine::restore_state(const std::string &text) {
   };
   std::string tag;
   int version = 0;
-  if (!(in >> tag >> version) || tag != "powderflow-engine-state" || version != 1) {
-    throw std::runtime_error("checkpoint: not a version-1 powderflow engine state");
+  if (!(in >> tag >> version) || tag != "powderflow-engine-state" || (version != 1 && version != 2)) {
+    throw std::runtime_error("checkpoint: not a version-1 or -2 powderflow engine state");
   }
   expect("step");
   in >> step_;
@@ -818,6 +830,10 @@ void Engine::restore_state(const std::string &text) {
   last_power_ = read_hex("last_power");
   expect("last_check_step");
   in >> last_check_step_;
+  if (version >= 2) {  // version 1 (before time-step changes at restarts): origin zero
+    time_origin_ = read_hex("clock_origin");
+    in >> step_origin_;
+  }
   std::size_t n = 0;
   expect("forces");
   in >> n;

@@ -51,7 +51,10 @@ class Engine {
   // its box is the simulation box. Computes the initial forces.
   Engine(const io::Scene& scene, const io::Frame& initial);
   // Continues from a checkpoint written by checkpoint(): the same scene gives
-  // the same trajectory as the uninterrupted run, bit for bit.
+  // the same trajectory as the uninterrupted run, bit for bit. A scene with
+  // another run.time_step (a run stopped by the stability error, continued
+  // at a smaller step) keeps the checkpoint's clock: from there on
+  // time = t_checkpoint + (step - step_checkpoint) * dt, steps still counting up.
   static Engine from_checkpoint(const io::Scene& scene, const io::Checkpoint& checkpoint);
 
   // One velocity-Verlet step. Throws StabilityError.
@@ -79,7 +82,11 @@ class Engine {
   void set_storage_reordering(bool on);
 
   std::int64_t step_count() const { return step_; }
-  double time() const { return static_cast<double>(step_) * dt_; }
+  double time() const { return time_origin_ + static_cast<double>(step_ - step_origin_) * dt_; }
+  // The step at which the clock reaches time t (t >= time()), at this time step.
+  std::int64_t step_at(double t) const;
+  // The step the clock counts from (0 unless the time step changed at a restart).
+  std::int64_t clock_origin_step() const { return step_origin_; }
   double time_step() const { return dt_; }
   double kinetic_energy() const;  // translational + rotational, mobile particles
   // Storage order (re-sorted at neighbour rebuilds); frame() is in the
@@ -126,6 +133,9 @@ class Engine {
   std::array<PairLaw, io::kNumSpecies> side_wall_laws_{};
   TimestepReport report_;
   double dt_ = 0.0;
+  // Clock origin: zero unless the time step changed at a restart.
+  double time_origin_ = 0.0;
+  std::int64_t step_origin_ = 0;
   Vec3 gravity_ = Vec3::Zero();
   double skin_ = 0.0;
   bool backing_wall_ = true;

@@ -138,6 +138,57 @@ TEST(ChuteRun, SegmentsAndCheckpointFilesContinueTheUninterruptedTrajectory) {
   fs::remove_all(dir);
 }
 
+// A run stopped by the stability error is continued from its checkpoint at a
+// smaller step: the clock goes on from the checkpoint's time (frames at the
+// output interval after it), steps keep counting up, the state carries over,
+// and the new clock survives a further restart.
+TEST(ChuteRun, ASmallerTimeStepAtARestartKeepsTheClock) {
+  omp_set_num_threads(1);
+  const fs::path dir = temp_dir();
+  io::Scene fine = tiny_run_scene();  // dt 1e-5
+  io::Scene coarse = fine;
+  coarse.time_step = 2e-5;
+  const std::string whole = (dir / "fine.h5").string(), half = (dir / "coarse.h5").string();
+  run_for(fine, 0.004, whole);
+  run_for(coarse, 0.002, half);  // checkpoint at step 100, t = 0.002
+
+  RunOptions finer;
+  finer.output = (dir / "finer.h5").string();
+  finer.restart_overrides = {"run.duration=0.004", "run.time_step=1e-5"};
+  const RunSummary rest = continue_chute_into(half, finer);
+  EXPECT_EQ(rest.flow_steps, 200) << "0.002 tau at 1e-5";
+  {
+    const io::H5mdReader seg(finer.output), ref(whole);
+    ASSERT_EQ(seg.num_frames(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      const io::Frame f = seg.read_frame(k), g = ref.read_frame(3 + k);
+      EXPECT_NEAR(f.time, 0.003 + 0.001 * static_cast<double>(k), 1e-15);
+      EXPECT_EQ(f.step, 200 + 100 * static_cast<std::int64_t>(k));
+      // The mixture is still falling freely (settled 0.002 tau from its fill
+      // lattice): velocity Verlet is exact under constant gravity at any step,
+      // so the state carried across the change of step must agree to rounding
+      // (a mis-scaled velocity or a stale half kick would show by far more).
+      double worst = 0;
+      for (std::size_t i = 0; i < f.particles.size(); ++i) {
+        worst = std::max(worst, std::abs(f.particles.z[i] - g.particles.z[i]));
+      }
+      EXPECT_LT(worst, 1e-12) << "frame " << k;
+    }
+  }
+
+  // The checkpoint at 0.004 carries the new clock: continuing it in place at
+  // 1e-5 is the run continued at 1e-5 in one go, bit for bit.
+  RunOptions longer;
+  longer.output = (dir / "longer.h5").string();
+  longer.restart_overrides = {"run.duration=0.006", "run.time_step=1e-5"};
+  continue_chute_into(half, longer);
+  RunOptions on;
+  on.restart_overrides = {"run.duration=0.006"};
+  continue_chute(finer.output, on);
+  expect_same_frames(longer.output, finer.output);
+  fs::remove_all(dir);
+}
+
 TEST(ChuteRun, CommandLineRunAndRestart) {
   const fs::path dir = temp_dir();
   const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
@@ -182,7 +233,8 @@ TEST(ChuteRun, AfterSteadyEndsTheFlowAtTheEndOfTheAveragingWindow) {
   EXPECT_LT(summary.final_time, 0.5 * scene.duration);
   {
     const io::H5mdReader reader(options.output);
-    EXPECT_NEAR(reader.read_frame(reader.num_frames() - 1).time, summary.final_time, 1e-12) << "a last frame at the end";
+    EXPECT_NEAR(reader.read_frame(reader.num_frames() - 1).time, summary.final_time, 1e-12)
+        << "a last frame at the end";
     EXPECT_EQ(reader.steady_state_time(), summary.steady_state_time);
   }
 

@@ -336,6 +336,31 @@ TEST(EngineVerification, RestartFromACheckpointContinuesBitwise) {
   EXPECT_EQ(a.steady_state_time(), b.steady_state_time());
 }
 
+// Checkpoints written before the clock origin existed (engine state version
+// 1, no clock_origin line) still continue bitwise.
+TEST(EngineVerification, AVersionOneCheckpointStillContinuesBitwise) {
+  omp_set_num_threads(1);
+  const io::Scene s = tiny_chute();
+  Engine a(s, build_chute(s));
+  a.start_flow();
+  for (int k = 0; k < 200; ++k) a.step();
+  io::Checkpoint cp = a.checkpoint();
+  std::string& state = cp.engine_state;
+  const auto header = state.find("powderflow-engine-state 2\n");
+  const auto origin = state.find("clock_origin ");
+  ASSERT_EQ(header, 0u);
+  ASSERT_NE(origin, std::string::npos);
+  state.erase(origin, state.find('\n', origin) + 1 - origin);
+  state.replace(0, std::string("powderflow-engine-state 2").size(), "powderflow-engine-state 1");
+  for (int k = 0; k < 300; ++k) a.step();
+  Engine b = Engine::from_checkpoint(s, cp);
+  for (int k = 0; k < 300; ++k) b.step();
+  expect_same_state(a.frame(), b.frame());
+  EXPECT_EQ(a.time(), b.time());
+  cp.engine_state.replace(0, std::string("powderflow-engine-state 1").size(), "powderflow-engine-state 3");
+  EXPECT_THROW(Engine::from_checkpoint(s, cp), std::runtime_error);
+}
+
 // Bulk only, 4 x 4 box, 40 spheres: after filling, the layer accelerates
 // down-slope from rest and stays inside the periodic box, above the bed.
 TEST(EngineVerification, ChuteFlowsDownSlopeAndNothingEscapes) {
