@@ -441,8 +441,10 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
         s = sim::continue_chute_into(carried_checkpoint(c).string(), options);
         run["action"] = "continued from the carried checkpoint";
       } else if (before.state == TrajectoryState::kContinuable) {
-        log_line(plan.out,
-                 name + ": continuing from its checkpoint (t = " + number_text(before.last_time) + " tau)");
+        // Its frames may run past the checkpoint (a kill between the two): name the checkpoint's time.
+        const double t_checkpoint = io::H5mdReader(traj.string()).read_checkpoint().frame.time;
+        log_line(plan.out, name + ": continuing from its checkpoint (t = " + number_text(t_checkpoint) +
+                               " tau; frames written to t = " + number_text(before.last_time) + " tau)");
         options.restart_overrides = run_length;
         s = sim::continue_chute(traj.string(), options);
         run["action"] = "continued";
@@ -520,7 +522,9 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     const bool has_window = steady_time && last_frame_time >= *steady_time;
     if (has_window) analyze_segment(c, traj, std::nullopt);
     write_carried_checkpoint(c, traj);
-    std::string what = "parked at t = " + number_text(info.last_time) + " tau: carry/checkpoint.h5" +
+    // The checkpoint's time, which the last frame's may pass (a kill or a stability stop between the two).
+    const double t_carried = io::H5mdReader(carried_checkpoint(c).string()).times().back();
+    std::string what = "parked at t = " + number_text(t_carried) + " tau: carry/checkpoint.h5" +
                        (has_window ? " and this segment's analysis" : " (no steady window yet: no analysis)");
     if (info.state == TrajectoryState::kContinuable) {
       // The next sweep continues from carry/checkpoint.h5 into a new run.h5,
