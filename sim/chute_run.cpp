@@ -206,6 +206,7 @@ namespace {
 struct Restart {
   io::Scene scene;
   Engine engine;
+  double stored_time_step;  // the continued run's, before the overrides
 };
 
 Restart restart_from(const std::string& path, const RunOptions& options) {
@@ -221,7 +222,8 @@ Restart restart_from(const std::string& path, const RunOptions& options) {
     options.info(line.str());
   }
   report_startup(engine, scene, options);
-  return {std::move(scene), std::move(engine)};
+  const double stored_dt = io::parse_scene(record.resolved, record.source).time_step;
+  return {std::move(scene), std::move(engine), stored_dt};
 }
 
 }  // namespace
@@ -232,6 +234,15 @@ RunSummary continue_chute(const std::string& path, const RunOptions& options) {
   Restart restart = restart_from(path, options);
   const io::Scene& scene = restart.scene;
   Engine& engine = restart.engine;
+  if (scene.time_step != restart.stored_time_step) {
+    // Frames written past the checkpoint (a stability stop, a kill) sit on
+    // the old step's grid: appending the new one would repeat their times.
+    std::ostringstream msg;
+    msg << path << ": run.time_step " << scene.time_step << " differs from the run's "
+        << restart.stored_time_step << ": continue it into a new file (powderflow run --restart " << path
+        << " -o NEXT.h5 --set run.time_step=...)";
+    throw std::runtime_error(msg.str());
+  }
   io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
   io::H5mdWriter writer = io::H5mdWriter::open_append(path, wopt);
   double stepping_seconds = 0.0;

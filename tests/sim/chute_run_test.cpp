@@ -186,6 +186,21 @@ TEST(ChuteRun, ASmallerTimeStepAtARestartKeepsTheClock) {
   on.restart_overrides = {"run.duration=0.006"};
   continue_chute(finer.output, on);
   expect_same_frames(longer.output, finer.output);
+  // In place, another step is refused (frames past the checkpoint would
+  // repeat times), naming the file and the way out; the file is untouched.
+  const auto size = fs::file_size(half);
+  RunOptions in_place;
+  in_place.restart_overrides = {"run.duration=0.004", "run.time_step=1e-5"};
+  try {
+    continue_chute(half, in_place);
+    ADD_FAILURE() << "a changed step continued in place";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(half + ": run.time_step 1e-05 differs from the run's 2e-05"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("-o NEXT.h5"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(fs::file_size(half), size);
   fs::remove_all(dir);
 }
 
