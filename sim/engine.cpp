@@ -623,7 +623,14 @@ void Engine::check_overlap(double worst) const {
   else
     what << " with a wall";
   what << " exceeds run.max_overlap = " << scene_.max_overlap;
-  fail(what.str(), culprit, partner);
+  // Seen at N_r = 300 (docs/results/nr300-carried): a fast flow squeezes
+  // lubricant between a bulk sphere and the bed far beyond a binary impact's
+  // overlap, and 4e-5, 2e-5 and 1e-5 all stopped at the same time.
+  fail(
+      what.str(), culprit, partner,
+      " If a smaller step stops at the same moment, the overlap is the physics, not the step (e.g. a small "
+      "particle squeezed between heavier ones in a fast flow): then raise run.max_overlap; the energy budget "
+      "still stops a real blow-up.");
 }
 
 void Engine::check_state() {
@@ -668,7 +675,8 @@ void Engine::check_state() {
   if (flowing_) steady_just_detected_ = steady_.add(time(), ke);
 }
 
-void Engine::fail(const std::string &what, std::size_t i, int partner_species) const {
+void Engine::fail(const std::string &what, std::size_t i, int partner_species,
+                  const std::string &after) const {
   const int s = p_.species[i];
   // The pair type to blame: the given one, else the stiffest (shortest
   // contact) pair the particle's species takes part in.
@@ -705,7 +713,7 @@ void Engine::fail(const std::string &what, std::size_t i, int partner_species) c
   if (dt_ > suggested) {
     msg << "The time step " << format_number(dt_) << " tau is too large for " << pair
         << " contacts: suggested stable time step " << format_number(suggested)
-        << " tau (Hertz contact time / " << kStepsPerContact << ").";
+        << " tau (Hertz contact time / " << kStepsPerContact << ")." << after;
     throw StabilityError(msg.str(), p_.id[i], pair, suggested);
   }
   // The step already resolves the contact: the forces themselves are out of
@@ -717,7 +725,7 @@ void Engine::fail(const std::string &what, std::size_t i, int partner_species) c
          "stiffness (docs/physics.md, SJKR equilibrium overlap). If the contacts are faster than the "
          "estimate, "
          "try a suggested stable time step "
-      << format_number(smaller) << " tau.";
+      << format_number(smaller) << " tau." << after;
   throw StabilityError(msg.str(), p_.id[i], pair, smaller);
 }
 

@@ -119,7 +119,9 @@ class Engine {
                     double& worst) const;
   void check_overlap(double worst) const;
   void check_state();
-  [[noreturn]] void fail(const std::string& what, std::size_t i, int partner_species) const;
+  // `after` closes the message (what else the user may try).
+  [[noreturn]] void fail(const std::string& what, std::size_t i, int partner_species,
+                         const std::string& after = "") const;
   std::string state_text() const;
   void restore_state(const std::string& text);
 

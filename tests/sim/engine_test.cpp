@@ -432,5 +432,24 @@ TEST(EngineVerification, TenTimesTooLargeTimeStepStopsWithAClearError) {
   }
 }
 
+// An overlap limit below the lubricant's resting overlap (0.5 % of its
+// radius) trips at once at a step that resolves the contact: the error names
+// the limit and says when to raise it rather than shrink the step.
+TEST(EngineVerification, AnOverlapAboveTheLimitNamesTheLimitAsTheWayOut) {
+  omp_set_num_threads(1);
+  io::Scene s = tiny_chute();
+  s.max_overlap = 1e-3;
+  const io::Frame start = build_chute(s);
+  try {
+    Engine e(s, start);  // the initial force pass already checks
+    for (int k = 0; k < 100; ++k) e.step();
+    FAIL() << "an overlap of 0.5 % passed a 0.1 % limit";
+  } catch (const StabilityError& err) {
+    const std::string what = err.what();
+    EXPECT_NE(what.find("exceeds run.max_overlap = 0.001"), std::string::npos) << what;
+    EXPECT_NE(what.find("raise run.max_overlap"), std::string::npos) << what;
+  }
+}
+
 }  // namespace
 }  // namespace powderflow::sim
