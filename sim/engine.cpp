@@ -195,6 +195,8 @@ void Engine::start_flow() {
   set_side_walls(false);
   flowing_ = true;
   step_ = 0;
+  time_origin_ = 0.0;
+  step_origin_ = 0;
   ke_start_ = kinetic_energy();
   gravity_work_ = 0.0;
   last_power_ = 0.0;
