@@ -627,7 +627,7 @@ void Engine::check_overlap(double worst) const {
   what << " exceeds run.max_overlap = " << scene_.max_overlap;
   // Seen at N_r = 300 (docs/results/nr300-carried): a fast flow squeezes
   // lubricant between a bulk sphere and the bed far beyond a binary impact's
-  // overlap, and 4e-5, 2e-5 and 1e-5 all stopped at the same time.
+  // overlap, and 4e-5, 2e-5 and 1e-5 all stopped within 0.4 tau of each other.
   fail(
       what.str(), culprit, partner,
       " If a smaller step stops at the same moment, the overlap is the physics, not the step (e.g. a small "
