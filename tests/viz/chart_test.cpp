@@ -93,6 +93,35 @@ TEST(WriteChartPng, HasTheAskedSizeAndDrawsDataWhereItBelongs) {
   fs::remove(png);
 }
 
+// Titles with descenders ("g", "p") on every outer axis: their ink must end
+// inside the image, so the outermost rows and columns stay background.
+TEST(WriteChartPng, OuterTitlesAreNotClippedAtTheImageEdge) {
+  Chart c = two_axis_chart();
+  c.title = "gpqy title";
+  c.x_label = "log10 time step (tau), gpqy";
+  c.y_label = "log10 gpqy";
+  c.y2_label = "gpqy right";
+  c.legend = true;
+  for (const auto& [w, h] : {std::pair{640, 480}, std::pair{1000, 700}}) {
+    const fs::path png = temp_file("edges.png");
+    write_chart_png(c, png, w, h);
+    const ImageProbe image(png);
+    for (int edge = 0; edge < 2; ++edge) {
+      for (int i = 0; i < w; ++i) {
+        ASSERT_LT(image.distance(i, edge, kWhite), 1e-3) << w << "x" << h << " bottom " << image.describe(i, edge);
+        ASSERT_LT(image.distance(i, h - 1 - edge, kWhite), 1e-3) << w << "x" << h << " top "
+                                                                  << image.describe(i, h - 1 - edge);
+      }
+      for (int j = 0; j < h; ++j) {
+        ASSERT_LT(image.distance(edge, j, kWhite), 1e-3) << w << "x" << h << " left " << image.describe(edge, j);
+        ASSERT_LT(image.distance(w - 1 - edge, j, kWhite), 1e-3) << w << "x" << h << " right "
+                                                                  << image.describe(w - 1 - edge, j);
+      }
+    }
+    fs::remove(png);
+  }
+}
+
 TEST(WriteChartSvg, WritesAnSvgDocument) {
   const fs::path svg = temp_file("two_axes.svg");
   write_chart_svg(two_axis_chart(), svg, 640, 480);
