@@ -2,6 +2,7 @@
 // analysed and gathered into report.html / report.md. Layout: apps/sweep/sweep.h.
 #include <boost/program_options.hpp>
 #include <iostream>
+#include <thread>
 
 #include "apps/command_line.h"
 #include "apps/commands.h"
@@ -14,8 +15,8 @@ namespace powderflow::apps {
 
 int cmd_sweep(const Args& args) {
   po::options_description opts(
-      "powderflow sweep SCENE.ini --vary KEY=v1,v2,... [--with KEY2=w1,w2,...] --out DIR [--set key=value ...] "
-      "[--threads N]\n"
+      "powderflow sweep SCENE.ini --vary KEY=v1,v2,... [--with KEY2=w1,w2,...] --out DIR\n"
+      "  [--set key=value ...] [--threads N] [--jobs J]\n"
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
@@ -25,15 +26,16 @@ int cmd_sweep(const Args& args) {
       "A rerun with the same arguments skips finished cases and continues an interrupted one");
   std::string scene_path, vary, out, ingest;
   std::vector<std::string> overrides, with;
-  int threads = 1;
+  int threads = 1, jobs = 1;
   opts.add_options()("help,h", "this help")("scene", po::value(&scene_path), "scene file")(
       "vary", po::value(&vary), "scene key and values, e.g. lubricant.number_ratio=0,100,300")(
       "with", po::value(&with)->composing(),
       "a key set alongside --vary, one value per case, e.g. cohesion.lubricant-bed=8e4,1e5 with --vary "
-      "cohesion.bulk-lubricant=8e4,1e5")(
-      "out,o", po::value(&out), "sweep folder")("set", po::value(&overrides)->composing(),
-                                                "override a scene key in every case")(
+      "cohesion.bulk-lubricant=8e4,1e5")("out,o", po::value(&out), "sweep folder")(
+      "set", po::value(&overrides)->composing(), "override a scene key in every case")(
       "threads", po::value(&threads)->default_value(1), "OpenMP threads per case")(
+      "jobs", po::value(&jobs)->default_value(1),
+      "cases run side by side (each with --threads threads; results do not depend on it)")(
       "liggghts", "export every case as a LIGGGHTS deck (settled in our engine) instead of running it")(
       "ingest", po::value(&ingest), "sweep folder made with --liggghts whose dumps to analyse")(
       "park", "stop point: write each case's checkpoint and segment analysis into case/carry (no run)");
@@ -41,6 +43,12 @@ int cmd_sweep(const Args& args) {
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
   if (threads < 1) throw std::runtime_error("--threads must be >= 1, got " + std::to_string(threads));
+  if (jobs < 1) throw std::runtime_error("--jobs must be >= 1, got " + std::to_string(jobs));
+  if (const unsigned cores = std::thread::hardware_concurrency();
+      cores > 0 && jobs * threads > static_cast<int>(cores)) {
+    std::cerr << "sweep: note: --jobs " << jobs << " x --threads " << threads << " = " << jobs * threads
+              << " threads on " << cores << " cores: the cases will share them (docs/sweep.md)\n";
+  }
 
   sweep::Plan plan;
   if (!ingest.empty()) {
@@ -80,7 +88,7 @@ int cmd_sweep(const Args& args) {
                 << "then: powderflow sweep --ingest " << plan.out.string() << "\n";
       return 0;
     }
-    sweep::run_cases(plan, cases, threads);
+    sweep::run_cases(plan, cases, threads, jobs);
   }
   sweep::write_report(plan, cases);
   std::cout << "report: " << (plan.out / "report.html").string() << " and "

@@ -116,6 +116,7 @@ ChartLayout render(const Chart& chart, int width, int height,
                    const std::function<void(vtkRenderWindow*)>& output) {
   check(chart, width, height);
   ensure_display(width, height);
+  std::lock_guard lock(render_mutex());  // held until the view below is gone
   vtkNew<vtkContextView> view;
   view->GetRenderer()->SetBackground(1, 1, 1);
   vtkRenderWindow* window = view->GetRenderWindow();

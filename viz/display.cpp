@@ -130,4 +130,9 @@ void ensure_display(int min_width, int min_height) {
   start_xvfb(std::max(min_width, 1920), std::max(min_height, 1200));
 }
 
+std::mutex& render_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 }  // namespace powderflow::viz

@@ -3,6 +3,8 @@
 // every renderer calls ensure_display() first.
 #pragma once
 
+#include <mutex>
+
 namespace powderflow::viz {
 
 // Makes sure $DISPLAY names a reachable X server. If it does not, starts a
@@ -13,5 +15,10 @@ namespace powderflow::viz {
 // The screen is at least min_width x min_height. Throws std::runtime_error
 // with the remedy (apt-get install xvfb) when Xvfb is not installed or fails.
 void ensure_display(int min_width = 1920, int min_height = 1200);
+
+// VTK's X rendering is not safe from several threads at once (a sweep's cases
+// analysed side by side, `powderflow sweep --jobs`): every renderer holds this
+// lock while it draws.
+std::mutex& render_mutex();
 
 }  // namespace powderflow::viz

@@ -142,6 +142,7 @@ XzRenderer::~XzRenderer() = default;
 
 void XzRenderer::render_png(const io::Frame& frame, const std::filesystem::path& png,
                             const std::vector<double>& values) {
+  std::lock_guard lock(render_mutex());
   auto& p = *pipeline_;
   const auto& part = frame.particles;
   const std::size_t n = part.size();

@@ -3,20 +3,24 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "apps/commands.h"
 #include "apps/initial_state.h"
 #include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
 #include "sim/chute_run.h"
+#include "viz/display.h"
 
 namespace fs = std::filesystem;
 
@@ -139,8 +143,10 @@ std::function<void(const sim::RunProgress&)> progress_printer(const std::string&
   return [name, last](const sim::RunProgress& p) {
     if (seconds_since(*last) < 30) return;
     *last = std::chrono::steady_clock::now();
-    std::cerr << "  " << name << (p.settling ? " [filling]" : " [flow]") << " step " << p.step << "/"
-              << p.total_steps << " t = " << p.time << " tau\n";
+    std::ostringstream line;  // one write: cases side by side (--jobs) share stderr
+    line << "  " << name << (p.settling ? " [filling]" : " [flow]") << " step " << p.step << "/"
+         << p.total_steps << " t = " << p.time << " tau\n";
+    std::cerr << line.str();
   };
 }
 
@@ -371,124 +377,179 @@ Plan read_plan(const fs::path& out) {
 }
 
 void log_line(const fs::path& out, const std::string& message) {
+  static std::mutex mutex;  // cases side by side (--jobs) share the log
+  std::lock_guard lock(mutex);
   const std::string line = utc_now() + " " + message;
   std::ofstream(out / "sweep.log", std::ios::app) << line << "\n";
   std::cerr << "sweep: " << line << "\n";
 }
 
-void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads) {
-  omp_set_num_threads(threads);
-  for (const auto& c : cases) {
-    const std::string name = c.dir.filename().string();
-    fs::create_directories(c.dir);
-    write_text(c.dir / "scene.ini", io::to_ini(c.scene));
-    const fs::path traj = c.dir / "run.h5";
-    TrajectoryInfo before = inspect_trajectory(traj, c.scene);
-    if (before.state == TrajectoryState::kComplete && analysed(c)) {
-      log_line(plan.out, name + ": skipped (finished: trajectory complete, analysis present)");
-      continue;
-    }
-    // No trajectory on this machine, but a carried checkpoint: continue from it
-    // into a new segment (or, if it is already the end, only merge).
-    const bool from_carry =
-        (before.state == TrajectoryState::kMissing || before.state == TrajectoryState::kUnusable) &&
-        fs::exists(carried_checkpoint(c));
-    if (from_carry) {
-      const TrajectoryInfo carried = inspect_trajectory(carried_checkpoint(c), c.scene);
-      if (carried.state == TrajectoryState::kComplete) {
-        if (!analysed(c)) {
-          if (carried_segments(c).empty()) {
-            throw std::runtime_error(
-                carried_checkpoint(c).string() +
-                ": the carried run is complete but no segment analysis was carried with it");
-          }
-          merge_segments_into(c);
-          // Segments are analysed only inside the steady window: the carried
-          // checkpoint records when it started.
-          const std::optional<double> steady = io::H5mdReader(carried_checkpoint(c).string()).steady_state_time();
-          io::Json run = io::Json::object();
-          run["action"] = "carried: its segments merged, no run here";
-          write_case_info(c, plan, std::move(run), steady.has_value(), steady.value_or(NAN),
-                          "steady state recorded by the engine; merged from " +
-                              std::to_string(carried_segments(c).size()) + " carried segment(s)");
-          log_line(plan.out, name + ": analysed (merged its carried segments)");
-        } else {
-          log_line(plan.out, name + ": skipped (finished: carried to t = " + number_text(carried.last_time) +
-                                 " tau, analysis present)");
-        }
-        continue;
-      }
-      if (carried.state != TrajectoryState::kContinuable) {
-        throw std::runtime_error(carried_checkpoint(c).string() + ": holds no checkpoint to continue from");
-      }
-      before = carried;
-    }
-    io::Json run = io::Json::object();
-    if (before.state != TrajectoryState::kComplete) {
-      sim::RunOptions options;
-      options.output = traj.string();
-      options.progress = progress_printer(name);
-      const auto t0 = std::chrono::steady_clock::now();
-      sim::RunSummary s;
-      // The case's length, not the stored one: a longer window lengthens the run.
-      const std::vector<std::string> run_length = {"run.duration=" + number_text(c.scene.duration),
-                                                   "run.after_steady=" + number_text(c.scene.after_steady)};
-      if (from_carry) {
-        log_line(plan.out, name + ": continuing from carry/checkpoint.h5 (t = " +
-                               number_text(before.last_time) + " tau) into a new run.h5");
-        options.restart_overrides = run_length;
-        options.overwrite = true;  // none, or a segment killed before its first flush
-        s = sim::continue_chute_into(carried_checkpoint(c).string(), options);
-        run["action"] = "continued from the carried checkpoint";
-      } else if (before.state == TrajectoryState::kContinuable) {
-        // Its frames may run past the checkpoint (a kill between the two): name the checkpoint's time.
-        const double t_checkpoint = io::H5mdReader(traj.string()).read_checkpoint().frame.time;
-        log_line(plan.out, name + ": continuing from its checkpoint (t = " + number_text(t_checkpoint) +
-                               " tau; frames written to t = " + number_text(before.last_time) + " tau)");
-        options.restart_overrides = run_length;
-        s = sim::continue_chute(traj.string(), options);
-        run["action"] = "continued";
-      } else {
-        log_line(plan.out, name + ": running");
-        options.overwrite = true;  // a missing file, or one killed before its first checkpoint
-        s = sim::run_chute(c.scene, options);
-        run["action"] = "ran";
-      }
-      run["wall_seconds"] = seconds_since(t0);
-      run["particle_steps_per_second"] = s.particle_steps_per_second;
-      run["settle_steps"] = s.settle_steps;
-      run["flow_steps"] = s.flow_steps;
-      log_line(plan.out, name + ": run finished in " + number_text(std::round(seconds_since(t0))) + " s");
-    } else {
-      run["action"] = "trajectory already complete";
-    }
-    run["threads"] = threads;
+namespace {
 
-    std::optional<double> steady_time;
-    double first = 0, last = 0;
-    {
-      const io::H5mdReader reader(traj.string());
-      steady_time = reader.steady_state_time();
-      if (reader.num_frames() == 0) throw std::runtime_error(traj.string() + ": no frames");
-      first = reader.times().front();
-      last = reader.times().back();
+// One case: run (or continue, or skip when finished) and analyse it.
+void run_case(const Plan& plan, const Case& c, int threads, int jobs) {
+  const std::string name = c.dir.filename().string();
+  fs::create_directories(c.dir);
+  write_text(c.dir / "scene.ini", io::to_ini(c.scene));
+  const fs::path traj = c.dir / "run.h5";
+  TrajectoryInfo before = inspect_trajectory(traj, c.scene);
+  if (before.state == TrajectoryState::kComplete && analysed(c)) {
+    log_line(plan.out, name + ": skipped (finished: trajectory complete, analysis present)");
+    return;
+  }
+  // No trajectory on this machine, but a carried checkpoint: continue from it
+  // into a new segment (or, if it is already the end, only merge).
+  const bool from_carry =
+      (before.state == TrajectoryState::kMissing || before.state == TrajectoryState::kUnusable) &&
+      fs::exists(carried_checkpoint(c));
+  if (from_carry) {
+    const TrajectoryInfo carried = inspect_trajectory(carried_checkpoint(c), c.scene);
+    if (carried.state == TrajectoryState::kComplete) {
+      if (!analysed(c)) {
+        if (carried_segments(c).empty()) {
+          throw std::runtime_error(
+              carried_checkpoint(c).string() +
+              ": the carried run is complete but no segment analysis was carried with it");
+        }
+        merge_segments_into(c);
+        // Segments are analysed only inside the steady window: the carried
+        // checkpoint records when it started.
+        const std::optional<double> steady =
+            io::H5mdReader(carried_checkpoint(c).string()).steady_state_time();
+        io::Json run = io::Json::object();
+        run["action"] = "carried: its segments merged, no run here";
+        write_case_info(c, plan, std::move(run), steady.has_value(), steady.value_or(NAN),
+                        "steady state recorded by the engine; merged from " +
+                            std::to_string(carried_segments(c).size()) + " carried segment(s)");
+        log_line(plan.out, name + ": analysed (merged its carried segments)");
+      } else {
+        log_line(plan.out, name + ": skipped (finished: carried to t = " + number_text(carried.last_time) +
+                               " tau, analysis present)");
+      }
+      return;
     }
-    const double half = 0.5 * (first + last);
-    std::optional<double> from;  // unset: analyze's own rule (the recorded steady state)
-    if (!steady_time) from = half;
-    std::string rule =
-        steady_time ? "steady state recorded by the engine" : "last half of the run (no steady state)";
-    if (fs::exists(c.dir / "carry")) {
-      // A carried case: this trajectory is one segment of it; the analysis merges them all.
-      analyze_segment(c, traj, from);
-      write_carried_checkpoint(c, traj);
-      merge_segments_into(c);
-      rule += "; merged from " + std::to_string(carried_segments(c).size()) + " carried segment(s)";
+    if (carried.state != TrajectoryState::kContinuable) {
+      throw std::runtime_error(carried_checkpoint(c).string() + ": holds no checkpoint to continue from");
+    }
+    before = carried;
+  }
+  io::Json run = io::Json::object();
+  if (before.state != TrajectoryState::kComplete) {
+    sim::RunOptions options;
+    options.output = traj.string();
+    options.progress = progress_printer(name);
+    const auto t0 = std::chrono::steady_clock::now();
+    sim::RunSummary s;
+    // The case's length, not the stored one: a longer window lengthens the run.
+    const std::vector<std::string> run_length = {"run.duration=" + number_text(c.scene.duration),
+                                                 "run.after_steady=" + number_text(c.scene.after_steady)};
+    if (from_carry) {
+      log_line(plan.out, name + ": continuing from carry/checkpoint.h5 (t = " +
+                             number_text(before.last_time) + " tau) into a new run.h5");
+      options.restart_overrides = run_length;
+      options.overwrite = true;  // none, or a segment killed before its first flush
+      s = sim::continue_chute_into(carried_checkpoint(c).string(), options);
+      run["action"] = "continued from the carried checkpoint";
+    } else if (before.state == TrajectoryState::kContinuable) {
+      // Its frames may run past the checkpoint (a kill between the two): name the checkpoint's time.
+      const double t_checkpoint = io::H5mdReader(traj.string()).read_checkpoint().frame.time;
+      log_line(plan.out, name + ": continuing from its checkpoint (t = " + number_text(t_checkpoint) +
+                             " tau; frames written to t = " + number_text(before.last_time) + " tau)");
+      options.restart_overrides = run_length;
+      s = sim::continue_chute(traj.string(), options);
+      run["action"] = "continued";
     } else {
-      analyze_into(c, {traj.string()}, from);
+      log_line(plan.out, name + ": running");
+      options.overwrite = true;  // a missing file, or one killed before its first checkpoint
+      s = sim::run_chute(c.scene, options);
+      run["action"] = "ran";
     }
-    write_case_info(c, plan, run, steady_time.has_value(), steady_time.value_or(half), rule);
-    log_line(plan.out, name + ": analysed");
+    run["wall_seconds"] = seconds_since(t0);
+    run["particle_steps_per_second"] = s.particle_steps_per_second;
+    run["settle_steps"] = s.settle_steps;
+    run["flow_steps"] = s.flow_steps;
+    log_line(plan.out, name + ": run finished in " + number_text(std::round(seconds_since(t0))) + " s");
+  } else {
+    run["action"] = "trajectory already complete";
+  }
+  run["threads"] = threads;
+  run["jobs"] = jobs;
+
+  std::optional<double> steady_time;
+  double first = 0, last = 0;
+  {
+    const io::H5mdReader reader(traj.string());
+    steady_time = reader.steady_state_time();
+    if (reader.num_frames() == 0) throw std::runtime_error(traj.string() + ": no frames");
+    first = reader.times().front();
+    last = reader.times().back();
+  }
+  const double half = 0.5 * (first + last);
+  std::optional<double> from;  // unset: analyze's own rule (the recorded steady state)
+  if (!steady_time) from = half;
+  std::string rule =
+      steady_time ? "steady state recorded by the engine" : "last half of the run (no steady state)";
+  if (fs::exists(c.dir / "carry")) {
+    // A carried case: this trajectory is one segment of it; the analysis merges them all.
+    analyze_segment(c, traj, from);
+    write_carried_checkpoint(c, traj);
+    merge_segments_into(c);
+    rule += "; merged from " + std::to_string(carried_segments(c).size()) + " carried segment(s)";
+  } else {
+    analyze_into(c, {traj.string()}, from);
+  }
+  write_case_info(c, plan, run, steady_time.has_value(), steady_time.value_or(half), rule);
+  log_line(plan.out, name + ": analysed");
+}
+
+}  // namespace
+
+void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, int jobs) {
+  const std::size_t workers = std::min<std::size_t>(std::max(jobs, 1), cases.size());
+  // A failed case does not stop the others (hours of independent work); the
+  // failures are reported together once every case has been tried.
+  std::vector<std::exception_ptr> errors(cases.size());
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    omp_set_num_threads(threads);  // per thread: each case's engine gets `threads`
+    for (std::size_t k = next++; k < cases.size(); k = next++) {
+      try {
+        run_case(plan, cases[k], threads, jobs);
+      } catch (const std::exception& e) {
+        errors[k] = std::current_exception();
+        log_line(plan.out, cases[k].dir.filename().string() + ": failed: " + e.what());
+      } catch (...) {
+        errors[k] = std::current_exception();
+        log_line(plan.out, cases[k].dir.filename().string() + ": failed (not a std::exception)");
+      }
+    }
+  };
+  if (workers <= 1) {
+    work();
+  } else {
+    viz::ensure_display();  // from this thread: the X server it may start lives as long as this thread
+    std::vector<std::thread> pool;
+    for (std::size_t w = 0; w < workers; ++w) pool.emplace_back(work);
+    for (auto& t : pool) t.join();
+  }
+  std::vector<std::size_t> failed;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    if (errors[k]) failed.push_back(k);
+  }
+  if (failed.size() == 1) std::rethrow_exception(errors[failed[0]]);
+  if (failed.size() > 1) {
+    std::string message =
+        std::to_string(failed.size()) + " of " + std::to_string(cases.size()) + " cases failed:";
+    for (const std::size_t k : failed) {
+      try {
+        std::rethrow_exception(errors[k]);
+      } catch (const std::exception& e) {
+        message += "\n  " + cases[k].dir.filename().string() + ": " + e.what();
+      } catch (...) {
+        message += "\n  " + cases[k].dir.filename().string() + ": (not a std::exception)";
+      }
+    }
+    throw std::runtime_error(message);
   }
 }
 

@@ -64,8 +64,11 @@ Plan read_plan(const std::filesystem::path& out);
 void log_line(const std::filesystem::path& out, const std::string& message);
 
 // Runs (or continues from its checkpoint, or skips when finished) every case
-// and analyses it. threads: OpenMP threads.
-void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads);
+// and analyses it. threads: OpenMP threads per case; jobs: cases run side by
+// side (each its own engine; the results do not depend on it). A failed case
+// is logged and the others go on; then its error is thrown (several: one
+// message naming each case).
+void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, int jobs = 1);
 
 // --park: makes every case portable for the next session or machine: for a case
 // with a trajectory here, its last checkpoint goes to case/carry/checkpoint.h5

@@ -417,6 +417,62 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   }
 }
 
+// --jobs 3: the three cases run side by side (each starts before any is
+// analysed) and give the analyses of the one-after-another sweep, bit for bit.
+TEST_F(TinySweep, CasesSideBySideGiveTheSameAnalyses) {
+  ASSERT_EQ(status_, 0);
+  const fs::path dir = scratch("jobs"), out = dir / "out";
+  ASSERT_EQ(
+      sweep(kScene + " --vary lubricant.number_ratio=0,10,100 --out " + out.string() + kShort + " --jobs 3",
+            dir / "log.txt"),
+      0)
+      << read_text(dir / "log.txt");
+  const std::string log = read_text(out / "sweep.log");
+  const auto first_analysed = log.find(": analysed");
+  ASSERT_NE(first_analysed, std::string::npos) << log;
+  for (const std::string c : {kCase0, std::string("case_lubricant.number_ratio=10"), kCase100}) {
+    EXPECT_LT(log.find(c + ": running"), first_analysed) << c << " did not start alongside the others:\n"
+                                                         << log;
+    const io::Json a = summary_of(out / c), b = summary_of(TinySweep::out() / c);
+    for (const auto& path :
+         std::vector<std::vector<const char*>>{{"flow", "flow_rate_bulk", "mean"},
+                                               {"flow", "thickness", "mean"},
+                                               {"contacts", "n_pp", "mean"},
+                                               {"contacts", "n_pl", "mean"},
+                                               {"contacts", "n_ll", "mean"},
+                                               {"coverage", "mean", "mean"},
+                                               {"kinetic_energy", "translational", "mean"}}) {
+      EXPECT_EQ(at(a, path), at(b, path)) << c << " " << path[0] << "." << path[1];
+    }
+    const io::Json info = io::Json::parse(read_text(out / c / "case.json"), "case.json");
+    EXPECT_EQ(at(info, {"run", "jobs"}), 3) << c;
+  }
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+}
+
+// A case that fails (here its carried checkpoint is not a trajectory) is
+// logged, the other cases still run and are analysed, and the sweep exits 1
+// naming the failed case: one after another and side by side.
+TEST(Sweep, AFailedCaseDoesNotStopTheOthers) {
+  for (const int jobs : {1, 2}) {
+    const fs::path dir = scratch("failed_case_" + std::to_string(jobs)), out = dir / "out";
+    fs::create_directories(out / kCase0 / "carry");
+    std::ofstream(out / kCase0 / "carry" / "checkpoint.h5") << "not an HDF5 file\n";
+    EXPECT_EQ(sweep(kScene + " --vary lubricant.number_ratio=0,100 --out " + out.string() + kShort +
+                        " --jobs " + std::to_string(jobs),
+                    dir / "log.txt"),
+              1)
+        << read_text(dir / "log.txt");
+    const std::string log = read_text(out / "sweep.log");
+    EXPECT_NE(log.find(kCase0 + ": failed: "), std::string::npos) << log;
+    EXPECT_NE(log.find("checkpoint.h5"), std::string::npos) << log;
+    EXPECT_NE(read_text(dir / "log.txt").find("checkpoint.h5"), std::string::npos)
+        << read_text(dir / "log.txt");
+    EXPECT_NE(log.find(kCase100 + ": analysed"), std::string::npos) << "jobs " << jobs << ":\n" << log;
+    EXPECT_TRUE(fs::exists(out / kCase100 / "analysis" / "summary.json")) << "jobs " << jobs;
+  }
+}
+
 // Each (argument, message): the sweep made by args(argument) exits 1 with the
 // message and creates no folder.
 void expect_clear_errors(const fs::path& dir, const std::map<std::string, std::string>& cases,
@@ -440,6 +496,7 @@ TEST(SweepArguments, BadVaryIsAClearError) {
       {"lubricant.number_ratio", "expected key=v1,v2"},
       {"lubricant.number_ratio=0,100,0", "value 0 given twice"},
       {"lubricant.number_ratio=-5", "lubricant.number_ratio"},  // the scene's own validation
+      {"lubricant.number_ratio=0 --jobs 0", "--jobs must be >= 1, got 0"},
   };
   expect_clear_errors(dir, cases, [](const std::string& vary) { return kScene + " --vary " + vary; });
 }
