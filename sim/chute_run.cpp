@@ -91,6 +91,33 @@ void write_output(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene
   maybe_checkpoint(engine, writer, scene, last);
 }
 
+// run.after_steady > 0: the flow ends that long after the steady state began
+// (the paper's protocol: run to steady state, then average over a window).
+bool window_complete(const Engine& engine, const io::Scene& scene) {
+  const auto t_s = engine.steady_state_time();
+  return scene.after_steady > 0.0 && t_s &&
+         engine.time() >= *t_s + scene.after_steady - 0.5 * scene.time_step;
+}
+
+// A restart whose checkpoint is already at the run's end would write nothing
+// (an empty file with -o): say so, and which key to raise.
+void refuse_finished(const std::string& path, const Engine& engine, const io::Scene& scene) {
+  std::ostringstream why;
+  if (engine.step_count() >= engine.step_at(scene.duration)) {
+    why << "run.duration = " << scene.duration << " tau";
+  } else if (window_complete(engine, scene)) {
+    why << "steady since t = " << *engine.steady_state_time()
+        << " tau, + run.after_steady = " << scene.after_steady << " tau";
+  } else {
+    return;
+  }
+  std::ostringstream msg;
+  msg << path << ": nothing to run: its checkpoint (t = " << engine.time()
+      << " tau) is already at the run's end (" << why.str()
+      << "); raise run.duration or run.after_steady with --set";
+  throw std::runtime_error(msg.str());
+}
+
 void flow(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, const RunOptions& options,
           RunSummary& summary, double& stepping_seconds) {
   const std::int64_t total = engine.step_at(scene.duration);
@@ -98,20 +125,13 @@ void flow(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, const 
       std::max<std::int64_t>(1, std::llround(scene.output_interval / scene.time_step));
   const std::size_t mobile = mobile_count(engine);
   const auto t0 = Clock::now();
-  // run.after_steady > 0: the flow ends that long after the steady state began
-  // (the paper's protocol: run to steady state, then average over a window).
-  auto window_complete = [&] {
-    const auto t_s = engine.steady_state_time();
-    return scene.after_steady > 0.0 && t_s &&
-           engine.time() >= *t_s + scene.after_steady - 0.5 * scene.time_step;
-  };
-  bool done = engine.step_count() >= total || window_complete();
+  bool done = engine.step_count() >= total || window_complete(engine, scene);
   while (!done) {
     engine.step();
     ++summary.flow_steps;
     if (engine.steady_state_just_detected()) writer.set_steady_state_time(*engine.steady_state_time());
     const std::int64_t s = engine.step_count();
-    done = s >= total || window_complete();
+    done = s >= total || window_complete(engine, scene);
     if ((s - engine.clock_origin_step()) % out_every == 0 || done)
       write_output(engine, writer, scene, done, summary);
     if (options.progress && s % kProgressEvery == 0) {
@@ -243,6 +263,7 @@ RunSummary continue_chute(const std::string& path, const RunOptions& options) {
         << " -o NEXT.h5 --set run.time_step=...)";
     throw std::runtime_error(msg.str());
   }
+  refuse_finished(path, engine, scene);
   io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
   io::H5mdWriter writer = io::H5mdWriter::open_append(path, wopt);
   double stepping_seconds = 0.0;
@@ -262,6 +283,7 @@ RunSummary continue_chute_into(const std::string& source, const RunOptions& opti
   Restart restart = restart_from(source, options);
   const io::Scene& scene = restart.scene;
   Engine& engine = restart.engine;
+  if (!options.checkpoint_only) refuse_finished(source, engine, scene);
   io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
   wopt.overwrite = options.overwrite;
   const io::Frame start = engine.frame();

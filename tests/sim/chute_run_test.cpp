@@ -128,6 +128,22 @@ TEST(ChuteRun, SegmentsAndCheckpointFilesContinueTheUninterruptedTrajectory) {
   continue_chute_into(carry.output, from_carry);
   expect_segment_of(whole.output, 3, from_carry.output);
 
+  // Restarted without a longer run.duration there is nothing to run: refused
+  // with the key to raise, and no empty file is left behind.
+  RunOptions finished;
+  finished.output = (dir / "nothing.h5").string();
+  try {
+    continue_chute_into(half.output, finished);
+    ADD_FAILURE() << "a restart at the run's end must be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("nothing to run"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("run.duration = 0.002 tau"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(finished.output));
+  RunOptions in_place;
+  in_place.output = half.output;
+  EXPECT_THROW(continue_chute(half.output, in_place), std::runtime_error);
+
   RunOptions onto_itself;
   onto_itself.output = half.output;
   onto_itself.overwrite = true;
@@ -252,6 +268,18 @@ TEST(ChuteRun, AfterSteadyEndsTheFlowAtTheEndOfTheAveragingWindow) {
         << "a last frame at the end";
     EXPECT_EQ(reader.steady_state_time(), summary.steady_state_time);
   }
+
+  // Continuing the finished window is refused, naming run.after_steady; the file is untouched.
+  const auto size = fs::file_size(options.output);
+  RunOptions again;
+  again.output = options.output;
+  try {
+    continue_chute(options.output, again);
+    ADD_FAILURE() << "a restart past the averaging window must be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("run.after_steady = 0.00237 tau"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(fs::file_size(options.output), size);
 
   scene.after_steady = 0.0;  // off: the whole duration
   scene.duration = 0.004;
