@@ -99,9 +99,10 @@ bool window_complete(const Engine& engine, const io::Scene& scene) {
          engine.time() >= *t_s + scene.after_steady - 0.5 * scene.time_step;
 }
 
-// A restart whose checkpoint is already at the run's end would write nothing
-// (an empty file with -o): say so, and which key to raise.
-void refuse_finished(const std::string& path, const Engine& engine, const io::Scene& scene) {
+// A restart whose checkpoint is already at the run's end has nothing to run:
+// the message saying so and which key to raise, or nullopt.
+std::optional<std::string> nothing_to_run(const std::string& path, const Engine& engine,
+                                          const io::Scene& scene) {
   std::ostringstream why;
   if (engine.step_count() >= engine.step_at(scene.duration)) {
     why << "run.duration = " << scene.duration << " tau";
@@ -109,13 +110,13 @@ void refuse_finished(const std::string& path, const Engine& engine, const io::Sc
     why << "steady since t = " << *engine.steady_state_time()
         << " tau, + run.after_steady = " << scene.after_steady << " tau";
   } else {
-    return;
+    return std::nullopt;
   }
   std::ostringstream msg;
   msg << path << ": nothing to run: its checkpoint (t = " << engine.time()
       << " tau) is already at the run's end (" << why.str()
       << "); raise run.duration or run.after_steady with --set";
-  throw std::runtime_error(msg.str());
+  return msg.str();
 }
 
 void flow(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, const RunOptions& options,
@@ -263,7 +264,10 @@ RunSummary continue_chute(const std::string& path, const RunOptions& options) {
         << " -o NEXT.h5 --set run.time_step=...)";
     throw std::runtime_error(msg.str());
   }
-  refuse_finished(path, engine, scene);
+  // In place a finished run stays as it is (a run killed after its last
+  // checkpoint is complete): say so, write nothing.
+  if (const auto nothing = nothing_to_run(path, engine, scene); nothing && options.info)
+    options.info(*nothing);
   io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
   io::H5mdWriter writer = io::H5mdWriter::open_append(path, wopt);
   double stepping_seconds = 0.0;
@@ -283,7 +287,10 @@ RunSummary continue_chute_into(const std::string& source, const RunOptions& opti
   Restart restart = restart_from(source, options);
   const io::Scene& scene = restart.scene;
   Engine& engine = restart.engine;
-  if (!options.checkpoint_only) refuse_finished(source, engine, scene);
+  // Into a new file it would be an empty segment: refused.
+  if (const auto nothing = nothing_to_run(source, engine, scene); nothing && !options.checkpoint_only) {
+    throw std::runtime_error(*nothing);
+  }
   io::H5mdWriterOptions wopt = io::H5mdWriterOptions::from_scene(scene);
   wopt.overwrite = options.overwrite;
   const io::Frame start = engine.frame();

@@ -140,9 +140,14 @@ TEST(ChuteRun, SegmentsAndCheckpointFilesContinueTheUninterruptedTrajectory) {
     EXPECT_NE(std::string(e.what()).find("run.duration = 0.002 tau"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(finished.output));
+  // In place it is a no-op that says so (a run killed after its last checkpoint is complete).
   RunOptions in_place;
   in_place.output = half.output;
-  EXPECT_THROW(continue_chute(half.output, in_place), std::runtime_error);
+  std::string said;
+  in_place.info = [&](const std::string& line) { said += line + "\n"; };
+  EXPECT_EQ(continue_chute(half.output, in_place).flow_steps, 0);
+  EXPECT_NE(said.find("nothing to run"), std::string::npos) << said;
+  EXPECT_EQ(io::H5mdReader(half.output).num_frames(), 3u);
 
   RunOptions onto_itself;
   onto_itself.output = half.output;
@@ -269,17 +274,16 @@ TEST(ChuteRun, AfterSteadyEndsTheFlowAtTheEndOfTheAveragingWindow) {
     EXPECT_EQ(reader.steady_state_time(), summary.steady_state_time);
   }
 
-  // Continuing the finished window is refused, naming run.after_steady; the file is untouched.
-  const auto size = fs::file_size(options.output);
+  // Continuing the finished window into a new file is refused, naming run.after_steady.
   RunOptions again;
-  again.output = options.output;
+  again.output = (dir / "again.h5").string();
   try {
-    continue_chute(options.output, again);
+    continue_chute_into(options.output, again);
     ADD_FAILURE() << "a restart past the averaging window must be refused";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("run.after_steady = 0.00237 tau"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(fs::file_size(options.output), size);
+  EXPECT_FALSE(fs::exists(again.output));
 
   scene.after_steady = 0.0;  // off: the whole duration
   scene.duration = 0.004;
