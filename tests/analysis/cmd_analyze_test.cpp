@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <numbers>
 #include <sstream>
 
@@ -19,7 +20,10 @@ namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
 fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("powderflow_analyze_test_" + name);
+  // Per build: two checkouts testing at once must not share it.
+  const auto dir = fs::temp_directory_path() /
+                   ("powderflow_analyze_test_" +
+                    std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000) + "_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -89,7 +90,10 @@ void expect_same_means(const fs::path& whole, const fs::path& merged, const std:
 }
 
 TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
-  const fs::path dir = fs::temp_directory_path() / "powderflow_merge_test";
+  // Per build: two checkouts testing at once must not share it.
+  const fs::path dir =
+      fs::temp_directory_path() /
+      ("powderflow_merge_test_" + std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const auto log = dir / "log";

@@ -36,8 +36,11 @@ const std::string kShort =
     " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.005 --set "
     "run.flush_every=1";
 
+// Per build (two checkouts testing at once must not share folders).
+const std::string kBuildTag = std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000);
+
 fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("powderflow_sweep_test_" + name);
+  const auto dir = fs::temp_directory_path() / ("powderflow_sweep_test_" + kBuildTag + "_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -62,6 +65,15 @@ std::string read_text(const fs::path& p) {
 io::Json summary_of(const fs::path& case_dir) {
   return io::Json::parse(read_text(case_dir / "analysis" / "summary.json"), "summary.json");
 }
+
+// The summary means two sweeps of the same physics must agree on.
+const std::vector<std::vector<const char*>> kComparedMeans = {{"flow", "flow_rate_bulk", "mean"},
+                                                              {"flow", "thickness", "mean"},
+                                                              {"contacts", "n_pp", "mean"},
+                                                              {"contacts", "n_pl", "mean"},
+                                                              {"contacts", "n_ll", "mean"},
+                                                              {"coverage", "mean", "mean"},
+                                                              {"kinetic_energy", "translational", "mean"}};
 
 double at(const io::Json& j, const std::vector<const char*>& path) {
   const io::Json* v = &j;
@@ -99,7 +111,7 @@ const std::string kCase100 = "case_lubricant.number_ratio=100";
 class TinySweep : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "powderflow_sweep_test_tiny");
+    dir_ = new fs::path(fs::temp_directory_path() / ("powderflow_sweep_test_" + kBuildTag + "_tiny"));
     fs::create_directories(*dir_);
     const int lock = open((*dir_ / "lock").c_str(), O_CREAT | O_RDWR, 0644);
     flock(lock, LOCK_EX);
@@ -402,14 +414,7 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   // Same physics as the uninterrupted sweep (its cases 0 and 100).
   for (const auto& c : {kCase0, kCase100}) {
     const io::Json a = summary_of(killed / c), b = summary_of(out() / c);
-    for (const auto& path :
-         std::vector<std::vector<const char*>>{{"flow", "flow_rate_bulk", "mean"},
-                                               {"flow", "thickness", "mean"},
-                                               {"contacts", "n_pp", "mean"},
-                                               {"contacts", "n_pl", "mean"},
-                                               {"contacts", "n_ll", "mean"},
-                                               {"coverage", "mean", "mean"},
-                                               {"kinetic_energy", "translational", "mean"}}) {
+    for (const auto& path : kComparedMeans) {
       const double x = at(a, path), y = at(b, path);
       EXPECT_NEAR(x, y, 1e-9 * std::max(1.0, std::abs(y)))
           << c << " " << *path.begin() << "." << *(path.begin() + 1);
@@ -434,14 +439,7 @@ TEST_F(TinySweep, CasesSideBySideGiveTheSameAnalyses) {
     EXPECT_LT(log.find(c + ": running"), first_analysed) << c << " did not start alongside the others:\n"
                                                          << log;
     const io::Json a = summary_of(out / c), b = summary_of(TinySweep::out() / c);
-    for (const auto& path :
-         std::vector<std::vector<const char*>>{{"flow", "flow_rate_bulk", "mean"},
-                                               {"flow", "thickness", "mean"},
-                                               {"contacts", "n_pp", "mean"},
-                                               {"contacts", "n_pl", "mean"},
-                                               {"contacts", "n_ll", "mean"},
-                                               {"coverage", "mean", "mean"},
-                                               {"kinetic_energy", "translational", "mean"}}) {
+    for (const auto& path : kComparedMeans) {
       EXPECT_EQ(at(a, path), at(b, path)) << c << " " << path[0] << "." << path[1];
     }
     const io::Json info = io::Json::parse(read_text(out / c / "case.json"), "case.json");

@@ -71,6 +71,21 @@ void expect_same_frames(const std::string& a_path, const std::string& b_path) {
   expect_segment_of(a_path, 0, b_path);
 }
 
+// Continuing `source` into `output` is refused as having nothing to run, the
+// message naming `key` (the key to raise), and `output` is not created.
+void expect_nothing_to_run(const std::string& source, const fs::path& output, const std::string& key) {
+  RunOptions options;
+  options.output = output.string();
+  try {
+    continue_chute_into(source, options);
+    ADD_FAILURE() << "a restart at the run's end must be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("nothing to run"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(output));
+}
+
 TEST(ChuteRun, RestartInTheSameFileGivesTheUninterruptedTrajectory) {
   omp_set_num_threads(1);
   const fs::path dir = temp_dir();
@@ -130,16 +145,7 @@ TEST(ChuteRun, SegmentsAndCheckpointFilesContinueTheUninterruptedTrajectory) {
 
   // Restarted without a longer run.duration there is nothing to run: refused
   // with the key to raise, and no empty file is left behind.
-  RunOptions finished;
-  finished.output = (dir / "nothing.h5").string();
-  try {
-    continue_chute_into(half.output, finished);
-    ADD_FAILURE() << "a restart at the run's end must be refused";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("nothing to run"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("run.duration = 0.002 tau"), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(fs::exists(finished.output));
+  expect_nothing_to_run(half.output, dir / "nothing.h5", "run.duration = 0.002 tau");
   // In place it is a no-op that says so (a run killed after its last checkpoint is complete).
   RunOptions in_place;
   in_place.output = half.output;
@@ -275,15 +281,7 @@ TEST(ChuteRun, AfterSteadyEndsTheFlowAtTheEndOfTheAveragingWindow) {
   }
 
   // Continuing the finished window into a new file is refused, naming run.after_steady.
-  RunOptions again;
-  again.output = (dir / "again.h5").string();
-  try {
-    continue_chute_into(options.output, again);
-    ADD_FAILURE() << "a restart past the averaging window must be refused";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("run.after_steady = 0.00237 tau"), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(fs::exists(again.output));
+  expect_nothing_to_run(options.output, dir / "again.h5", "run.after_steady = 0.00237 tau");
 
   scene.after_steady = 0.0;  // off: the whole duration
   scene.duration = 0.004;
