@@ -509,6 +509,7 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, in
   // A failed case does not stop the others (hours of independent work); the
   // failures are reported together once every case has been tried.
   std::vector<std::exception_ptr> errors(cases.size());
+  std::vector<std::string> messages(cases.size());
   std::atomic<std::size_t> next{0};
   auto work = [&] {
     omp_set_num_threads(threads);  // per thread: each case's engine gets `threads`
@@ -517,11 +518,12 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, in
         run_case(plan, cases[k], threads, jobs);
       } catch (const std::exception& e) {
         errors[k] = std::current_exception();
-        log_line(plan.out, cases[k].dir.filename().string() + ": failed: " + e.what());
+        messages[k] = e.what();
       } catch (...) {
         errors[k] = std::current_exception();
-        log_line(plan.out, cases[k].dir.filename().string() + ": failed (not a std::exception)");
+        messages[k] = "(not a std::exception)";
       }
+      if (errors[k]) log_line(plan.out, cases[k].dir.filename().string() + ": failed: " + messages[k]);
     }
   };
   if (workers <= 1) {
@@ -540,15 +542,8 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, in
   if (failed.size() > 1) {
     std::string message =
         std::to_string(failed.size()) + " of " + std::to_string(cases.size()) + " cases failed:";
-    for (const std::size_t k : failed) {
-      try {
-        std::rethrow_exception(errors[k]);
-      } catch (const std::exception& e) {
-        message += "\n  " + cases[k].dir.filename().string() + ": " + e.what();
-      } catch (...) {
-        message += "\n  " + cases[k].dir.filename().string() + ": (not a std::exception)";
-      }
-    }
+    for (const std::size_t k : failed)
+      message += "\n  " + cases[k].dir.filename().string() + ": " + messages[k];
     throw std::runtime_error(message);
   }
 }
