@@ -80,13 +80,23 @@ std::string liggghts_input_text(const Scene& scene, const Frame& initial, const 
   const double theta = scene.inclination_deg * M_PI / 180;
   bool any_bed = false;
   for (auto s : initial.particles.species) any_bed = any_bed || s == kBed;
+  // rolling_friction cdt only when a pair has it: the paper's decks stay as they were.
+  bool rolling = false;
+  for (const auto& row : scene.pair) {
+    for (const auto& m : row) rolling = rolling || m.rolling_friction > 0.0;
+  }
+  const char* rolling_model = rolling ? " rolling_friction cdt" : "";
 
   std::ostringstream in;
-  in << "# LIGGGHTS 3.8 input written by powderflow from scene '" << scene.name << "' (" << scene.source << ")\n"
-     << "# Run: liggghts -in " << "in.scene" << "   or   mpirun -np 2 liggghts -in in.scene\n"
+  in << "# LIGGGHTS 3.8 input written by powderflow from scene '" << scene.name << "' (" << scene.source
+     << ")\n"
+     << "# Run: liggghts -in "
+     << "in.scene"
+     << "   or   mpirun -np 2 liggghts -in in.scene\n"
      << "# Units are the scene's reduced units (d_p = m_p = g = 1) under `units lj`.\n"
      << "# Mapping (docs/liggghts.md): one Young's modulus and Poisson ratio for every type;\n"
-     << "# restitution, friction and SJKR cohesion energy density per type pair; types 1 bulk, 2 lubricant, 3 bed.\n\n"
+     << "# restitution, friction, SJKR cohesion energy density (and CDT rolling friction) per type pair;\n"
+     << "# types 1 bulk, 2 lubricant, 3 bed.\n\n"
      << "atom_style granular\natom_modify map array\nboundary p p m\nnewton off\n"
      << "communicate single vel yes\nunits lj\nprocessors * 1 1\n\n"
      << "read_data " << options.data_file << "\n\n"
@@ -108,10 +118,17 @@ std::string liggghts_input_text(const Scene& scene, const Frame& initial, const 
         })
      << "\n"
      << "fix m5 all property/global cohesionEnergyDensity peratomtypepair "
-     << type_pair_matrix([&](int a, int b) { return a == kBed && b == kBed ? 0.0 : scene.pair[a][b].cohesion; })
-     << "\n\n"
-     << "pair_style gran model hertz tangential history cohesion "
-     << (scene.cohesion_model == CohesionModel::kSjkr ? "sjkr" : "sjkr2")
+     << type_pair_matrix(
+            [&](int a, int b) { return a == kBed && b == kBed ? 0.0 : scene.pair[a][b].cohesion; })
+     << "\n";
+  if (rolling) {
+    in << "fix m6 all property/global coefficientRollingFriction peratomtypepair "
+       << type_pair_matrix(
+              [&](int a, int b) { return a == kBed && b == kBed ? 0.0 : scene.pair[a][b].rolling_friction; })
+       << "\n";
+  }
+  in << "\npair_style gran model hertz tangential history cohesion "
+     << (scene.cohesion_model == CohesionModel::kSjkr ? "sjkr" : "sjkr2") << rolling_model
      << (scene.tangential_reduce ? " tangential_reduce on" : "") << "\npair_coeff * *\n\n"
      << "timestep " << num(scene.time_step) << "\n\n"
      << "group bed type 3\ngroup mobile subtract all bed\n"
@@ -123,7 +140,7 @@ std::string liggghts_input_text(const Scene& scene, const Frame& initial, const 
   if (scene.bed_backing_wall && any_bed) {
     in << "# Backing wall at the bed centres' height, on mobile particles only (bed material, type 3).\n"
        << "fix backing mobile wall/gran model hertz tangential history cohesion "
-       << (scene.cohesion_model == CohesionModel::kSjkr ? "sjkr" : "sjkr2")
+       << (scene.cohesion_model == CohesionModel::kSjkr ? "sjkr" : "sjkr2") << rolling_model
        << " primitive type 3 zplane 0.0\n";
   }
   in << "\ncompute ke mobile ke\nthermo_style custom step atoms c_ke\nthermo " << options.thermo_every

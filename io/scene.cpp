@@ -265,19 +265,28 @@ std::vector<KeyDef> make_keys() {
     Range range;
     const char* description;
     double PairMaterial::*field;
+    const char* default_value;  // "" = required (the paper's Table 1 entries)
   };
   const Property properties[] = {
-      {"friction", "-", kNonNegative, "Coulomb friction coefficient", &PairMaterial::friction},
+      {"friction", "-", kNonNegative, "Coulomb friction coefficient", &PairMaterial::friction, ""},
       {"restitution", "-", Range{0, 1, true, false}, "normal coefficient of restitution",
-       &PairMaterial::restitution},
-      {"cohesion", "m_p g/d_p^2", kNonNegative, "SJKR cohesion energy density (0 = none)", &PairMaterial::cohesion},
+       &PairMaterial::restitution, ""},
+      {"cohesion", "m_p g/d_p^2", kNonNegative, "SJKR cohesion energy density (0 = none)",
+       &PairMaterial::cohesion, ""},
+      // Not in the paper's model: 0 by default, so its scenes need not name it.
+      {"rolling_friction", "-", kNonNegative,
+       "rolling-friction coefficient mu_r (LIGGGHTS rolling_friction cdt: a torque mu_r k_n delta R* against "
+       "the relative spin; 0 = none, the paper's model)",
+       &PairMaterial::rolling_friction, "0"},
   };
   for (const auto& p : properties) {
     for (auto [a, b] : kPairs) {
       auto field = p.field;
       const int ia = a, ib = b;
-      KeyDef k = real_key_at(std::string(p.section) + "." + pair_name(a, b), p.unit, "", p.range,
-                             std::string(p.description) + " of the " + pair_name(a, b) + " pair (required)",
+      const bool required = *p.default_value == '\0';
+      KeyDef k = real_key_at(std::string(p.section) + "." + pair_name(a, b), p.unit, p.default_value, p.range,
+                             std::string(p.description) + " of the " + pair_name(a, b) + " pair" +
+                                 (required ? " (required)" : ""),
                              [field, ia, ib](Scene& s) -> double& { return s.pair[ia][ib].*field; });
       add(k);
     }

@@ -25,6 +25,7 @@ struct PairMaterial {
   double friction = 0.0;     // Coulomb coefficient, >= 0
   double restitution = 1.0;  // normal coefficient, (0, 1]
   double cohesion = 0.0;     // SJKR cohesion energy density, m_p g / d_p^2
+  double rolling_friction = 0.0;  // CDT rolling-friction coefficient mu_r, >= 0 (0 = none)
 };
 
 struct SpeciesSpec {

@@ -42,6 +42,7 @@ void TwoBodySystem::compute_forces() {
     overlap_ = a_.radius - height;
     in.distance = height;
     in.v_rel = a_.v - a_.radius * a_.omega.cross(n_);
+    in.w_rel = a_.omega;
   } else {
     const Vec3 d = a_.x - b_.x;
     const double dist = d.norm();
@@ -49,6 +50,7 @@ void TwoBodySystem::compute_forces() {
     overlap_ = a_.radius + b_.radius - dist;
     in.distance = dist;
     in.v_rel = a_.v - b_.v - (a_.radius * a_.omega + b_.radius * b_.omega).cross(n_);
+    in.w_rel = a_.omega - b_.omega;
   }
   force_a_ = std::isinf(a_.mass) ? Vec3::Zero() : Vec3(a_.mass * gravity_);
   force_b_ = std::isinf(b_.mass) ? Vec3::Zero() : Vec3(b_.mass * gravity_);
@@ -65,8 +67,8 @@ void TwoBodySystem::compute_forces() {
   force_a_ += contact_.force;
   force_b_ -= contact_.force;
   const Vec3 n_cross_ft = n_.cross(contact_.f_tangential);
-  torque_a_ = -a_.radius * n_cross_ft;
-  if (!wall_) torque_b_ = -b_.radius * n_cross_ft;
+  torque_a_ = -a_.radius * n_cross_ft + contact_.torque_rolling;
+  if (!wall_) torque_b_ = -b_.radius * n_cross_ft - contact_.torque_rolling;
 }
 
 void TwoBodySystem::step() {

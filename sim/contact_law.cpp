@@ -108,6 +108,7 @@ PairLaw make_pair_law(const io::Scene& scene, int a, int b) {
           "contact.poisson_ratio must be in (-1, 0.5]");
   require(mat.friction >= 0.0, "friction of the " + pair + " pair must be >= 0");
   require(mat.cohesion >= 0.0, "cohesion of the " + pair + " pair must be >= 0");
+  require(mat.rolling_friction >= 0.0, "rolling_friction of the " + pair + " pair must be >= 0");
 
   PairLaw law;
   law.normal = scene.normal_model;
@@ -123,6 +124,7 @@ PairLaw make_pair_law(const io::Scene& scene, int a, int b) {
   law.restitution = mat.restitution;
   law.friction = mat.friction;
   law.cohesion = mat.cohesion;
+  law.rolling_friction = mat.rolling_friction;
   law.cap_cohesion = scene.tangential_reduce ? 1.0 : 0.0;
   law.reference_velocity = scene.reference_velocity;
 

@@ -17,6 +17,7 @@
 #include "sim/contact/cohesion_sjkr.h"
 #include "sim/contact/hot_inline.h"
 #include "sim/contact/normal_hertz.h"
+#include "sim/contact/rolling_cdt.h"
 #include "sim/contact/tangential_history.h"
 
 namespace powderflow::sim {
@@ -34,6 +35,7 @@ struct PairLaw {
   double damping_scale = 1;  // multiplier on the closed-form normal damping (calibration)
   double friction = 0.0;
   double cohesion = 0.0;  // SJKR energy density; 0 disables cohesion
+  double rolling_friction = 0.0;  // CDT mu_r; 0: no rolling torque (the engine then skips the model)
   // 1 with tangential_reduce (cohesion lowers the Coulomb limit), else 0; a
   // number, not a bool: the SIMD pair loop gathers it per lane.
   double cap_cohesion = 0.0;
@@ -54,12 +56,14 @@ struct ContactInput {
   double m_i = 0.0, m_j = 0.0;  // a fixed particle passes +inf (m_eff -> m_i)
   Vec3 n = Vec3::Zero();        // unit vector from j to i
   Vec3 v_rel = Vec3::Zero();    // velocity of i's surface relative to j's at the contact point
+  Vec3 w_rel = Vec3::Zero();    // w_i - w_j (rolling friction only; a plane does not spin)
 };
 
 struct ContactOutput {
   Vec3 force = Vec3::Zero();         // total force on i (j gets minus this)
   Vec3 f_tangential = Vec3::Zero();  // tangential part, for torques: t_i = -r_i n x F_t, t_j = -r_j n x F_t
   double f_normal = 0.0;             // signed normal magnitude along n (repulsive > 0), cohesion included
+  Vec3 torque_rolling = Vec3::Zero();  // rolling-friction torque on i (j gets minus this)
 };
 
 // One contact with the models fixed at compile time and the effective radius
@@ -70,14 +74,15 @@ struct ContactOutput {
 // attractive (damping) just before that, as LIGGGHTS with limitForce off.
 // In components and without branches: the engine's pair loop evaluates it in
 // SIMD lanes. n: unit normal from j to i; v: v_rel; s: the shear history xi,
-// updated; writes the force on i to f and its tangential part to f_t;
+// updated; writes the force on i to f, its tangential part to f_t and the
+// elastic normal force k_n delta to f_elastic (rolling friction's load);
 // returns the signed normal magnitude (repulsive > 0, cohesion included).
 template <io::NormalModel kNormal, io::TangentialModel kTangential>
 POWDERFLOW_HOT_INLINE double contact_forces(const PairLaw& law, double overlap, double r_i, double r_j,
                                             double r_eff, double m_eff, double nx, double ny, double nz,
                                             double vx, double vy, double vz, double& sx, double& sy,
                                             double& sz, double dt, double& fx, double& fy, double& fz,
-                                            double& ftx, double& fty, double& ftz) {
+                                            double& ftx, double& fty, double& ftz, double& f_elastic) {
   contact::SpringDashpot c;
   if constexpr (kNormal == io::NormalModel::kHertz) {
     c = contact::hertz_coefficients({law.y_eff, law.g_eff, law.beta, law.damping_scale}, r_eff, m_eff,
@@ -90,7 +95,8 @@ POWDERFLOW_HOT_INLINE double contact_forces(const PairLaw& law, double overlap, 
   }
   const double v_n = vx * nx + vy * ny + vz * nz;
   const double ux = vx - v_n * nx, uy = vy - v_n * ny, uz = vz - v_n * nz;  // v_t
-  const double f_elastic_damped = c.k_n * overlap - c.gamma_n * v_n;
+  f_elastic = c.k_n * overlap;
+  const double f_elastic_damped = f_elastic - c.gamma_n * v_n;
 
   const double area = law.cohesion_model == io::CohesionModel::kSjkr
                           ? contact::sjkr_area(overlap, r_i, r_j)
@@ -119,10 +125,16 @@ template <io::NormalModel kNormal, io::TangentialModel kTangential>
 inline ContactOutput evaluate_contact_reduced(const PairLaw& law, const ContactInput& in, double r_eff,
                                               double m_eff, Vec3& shear, double dt) {
   ContactOutput out;
+  double f_elastic;
   out.f_normal = contact_forces<kNormal, kTangential>(
       law, in.overlap, in.r_i, in.r_j, r_eff, m_eff, in.n.x(), in.n.y(), in.n.z(), in.v_rel.x(), in.v_rel.y(),
       in.v_rel.z(), shear[0], shear[1], shear[2], dt, out.force[0], out.force[1], out.force[2],
-      out.f_tangential[0], out.f_tangential[1], out.f_tangential[2]);
+      out.f_tangential[0], out.f_tangential[1], out.f_tangential[2], f_elastic);
+  if (law.rolling_friction > 0.0) {
+    contact::rolling_cdt(law.rolling_friction, f_elastic, r_eff, in.n.x(), in.n.y(), in.n.z(), in.w_rel.x(),
+                         in.w_rel.y(), in.w_rel.z(), out.torque_rolling[0], out.torque_rolling[1],
+                         out.torque_rolling[2]);
+  }
   return out;
 }
 

@@ -145,6 +145,7 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
         law.damping_scale = dry.damping_scale;
       }
       laws_[s][t] = laws_[t][s] = law;
+      rolling_ = rolling_ || (used && law.rolling_friction > 0.0);
     }
   }
 
@@ -323,6 +324,7 @@ struct ContactLanes {
   alignas(64) double sx[kPairBlock], sy[kPairBlock], sz[kPairBlock];  // shear history, in and out
   alignas(64) double fx[kPairBlock], fy[kPairBlock], fz[kPairBlock];  // force on first
   alignas(64) double cx[kPairBlock], cy[kPairBlock], cz[kPairBlock];  // n x F_t
+  alignas(64) double rx[kPairBlock], ry[kPairBlock], rz[kPairBlock];  // w_i - w_j in, rolling torque on i out
   alignas(64) std::uint32_t pair[kPairBlock], law[kPairBlock];
 };
 
@@ -335,7 +337,7 @@ struct ContactLanes {
 // (SIMD); (3) results back to the pairs' slots. A pair's arithmetic does not
 // depend on its block, its lane or the thread: trajectories stay independent
 // of the thread count and of the storage order.
-template <io::NormalModel kNormal, io::TangentialModel kTangential>
+template <io::NormalModel kNormal, io::TangentialModel kTangential, bool kRolling>
 void Engine::pair_pass(double &worst) {
   const auto num_pairs = static_cast<std::ptrdiff_t>(list_.num_pairs());
   const double lx = box_.length(0), ly = box_.length(1), lz = box_.length(2);
@@ -355,6 +357,7 @@ void Engine::pair_pass(double &worst) {
                      *__restrict sz = shear_.sz.data();
   double *__restrict ffx = pfx_.data(), *__restrict ffy = pfy_.data(), *__restrict ffz = pfz_.data();
   double *__restrict fcx = pcx_.data(), *__restrict fcy = pcy_.data(), *__restrict fcz = pcz_.data();
+  double *__restrict frx = prx_.data(), *__restrict fry = pry_.data(), *__restrict frz = prz_.data();
   std::uint8_t *__restrict touching = touching_.data();
   const PairLaw *__restrict laws = &laws_[0][0];
   const double dt = dt_;
@@ -379,6 +382,7 @@ void Engine::pair_pass(double &worst) {
         touching[q] = 0;
         sx[q] = sy[q] = sz[q] = 0.0;
         ffx[q] = ffy[q] = ffz[q] = fcx[q] = fcy[q] = fcz[q] = 0.0;
+        if constexpr (kRolling) frx[q] = fry[q] = frz[q] = 0.0;
         continue;
       }
       lanes.dx[m] = dx;
@@ -398,6 +402,11 @@ void Engine::pair_pass(double &worst) {
       lanes.wx[m] = ri * wx[i] + rj * wx[j];
       lanes.wy[m] = ri * wy[i] + rj * wy[j];
       lanes.wz[m] = ri * wz[i] + rj * wz[j];
+      if constexpr (kRolling) {
+        lanes.rx[m] = wx[i] - wx[j];
+        lanes.ry[m] = wy[i] - wy[j];
+        lanes.rz[m] = wz[i] - wz[j];
+      }
       lanes.sx[m] = sx[q];
       lanes.sy[m] = sy[q];
       lanes.sz[m] = sz[q];
@@ -417,11 +426,16 @@ void Engine::pair_pass(double &worst) {
       const double v_x = lanes.vx[k] - (spin_y * nz - spin_z * ny);
       const double v_y = lanes.vy[k] - (spin_z * nx - spin_x * nz);
       const double v_z = lanes.vz[k] - (spin_x * ny - spin_y * nx);
-      double ftx, fty, ftz;
-      contact_forces<kNormal, kTangential>(laws[lanes.law[k]], overlap, r_i, r_j, 1.0 / lanes.inv_r[k],
-                                           1.0 / lanes.inv_m[k], nx, ny, nz, v_x, v_y, v_z, lanes.sx[k],
-                                           lanes.sy[k], lanes.sz[k], dt, lanes.fx[k], lanes.fy[k],
-                                           lanes.fz[k], ftx, fty, ftz);
+      double ftx, fty, ftz, f_elastic;
+      const PairLaw &law = laws[lanes.law[k]];
+      const double r_eff = 1.0 / lanes.inv_r[k];
+      contact_forces<kNormal, kTangential>(law, overlap, r_i, r_j, r_eff, 1.0 / lanes.inv_m[k], nx, ny, nz,
+                                           v_x, v_y, v_z, lanes.sx[k], lanes.sy[k], lanes.sz[k], dt,
+                                           lanes.fx[k], lanes.fy[k], lanes.fz[k], ftx, fty, ftz, f_elastic);
+      if constexpr (kRolling) {
+        contact::rolling_cdt(law.rolling_friction, f_elastic, r_eff, nx, ny, nz, lanes.rx[k], lanes.ry[k],
+                             lanes.rz[k], lanes.rx[k], lanes.ry[k], lanes.rz[k]);
+      }
       lanes.cx[k] = ny * ftz - nz * fty;  // n x F_t
       lanes.cy[k] = nz * ftx - nx * ftz;
       lanes.cz[k] = nx * fty - ny * ftx;
@@ -438,6 +452,11 @@ void Engine::pair_pass(double &worst) {
       fcx[q] = lanes.cx[k];
       fcy[q] = lanes.cy[k];
       fcz[q] = lanes.cz[k];
+      if constexpr (kRolling) {
+        frx[q] = lanes.rx[k];
+        fry[q] = lanes.ry[k];
+        frz[q] = lanes.rz[k];
+      }
       touching[q] = 1;
     }
     worst = std::max(worst, block_worst);
@@ -461,7 +480,8 @@ void Engine::wall_contact(const PairLaw &law, std::size_t i, int axis, double si
   in.m_j = kInf;
   in.n = Vec3::Zero();
   in.n[axis] = sign;
-  in.v_rel = Vec3(p_.vx[i], p_.vy[i], p_.vz[i]) - (r * Vec3(p_.wx[i], p_.wy[i], p_.wz[i])).cross(in.n);
+  in.w_rel = Vec3(p_.wx[i], p_.wy[i], p_.wz[i]);
+  in.v_rel = Vec3(p_.vx[i], p_.vy[i], p_.vz[i]) - (r * in.w_rel).cross(in.n);
   Vec3 xi(shear.sx[slot], shear.sy[slot], shear.sz[slot]);
   const ContactOutput out = evaluate_contact(law, in, xi, dt_);
   shear.sx[slot] = xi.x();
@@ -474,6 +494,11 @@ void Engine::wall_contact(const PairLaw &law, std::size_t i, int axis, double si
   tx -= r * c.x();
   ty -= r * c.y();
   tz -= r * c.z();
+  if (law.rolling_friction > 0.0) {
+    tx += out.torque_rolling.x();
+    ty += out.torque_rolling.y();
+    tz += out.torque_rolling.z();
+  }
   worst = std::max(worst, in.overlap / r);
 }
 
@@ -485,6 +510,9 @@ void Engine::compute_forces(bool second_half_kick) {
   // No-ops while the list stands: the arrays are reallocated only at rebuilds.
   touching_.resize(np);
   for (auto *v : {&pfx_, &pfy_, &pfz_, &pcx_, &pcy_, &pcz_}) v->resize(np);
+  if (rolling_) {
+    for (auto *v : {&prx_, &pry_, &prz_}) v->resize(np);
+  }
   // Gather (below): each particle sums its pairs in ascending pair order, so
   // the result does not depend on the number of threads. Pairs not touching
   // hold zeros, and x + 0 = x: the sum does not depend on which of them the
@@ -497,6 +525,8 @@ void Engine::compute_forces(bool second_half_kick) {
                                                                                list_.incident.data();
   const double *__restrict ffx = pfx_.data(), *__restrict ffy = pfy_.data(), *__restrict ffz = pfz_.data();
   const double *__restrict fcx = pcx_.data(), *__restrict fcy = pcy_.data(), *__restrict fcz = pcz_.data();
+  const double *__restrict frx = prx_.data(), *__restrict fry = pry_.data(), *__restrict frz = prz_.data();
+  const bool rolling = rolling_;
   const double *__restrict mass = p_.mass.data(), *__restrict rad = p_.radius.data();
   const double *__restrict inv_m = p_.inv_mass.data(), *__restrict inv_i = p_.inv_inertia.data();
   const double *__restrict px = p_.x.data(), *__restrict pz = p_.z.data();
@@ -516,14 +546,14 @@ void Engine::compute_forces(bool second_half_kick) {
   {
     if (any.normal == NormalModel::kHertz) {
       if (any.tangential == TangentialModel::kLiggghts) {
-        pair_pass<NormalModel::kHertz, TangentialModel::kLiggghts>(worst);
+        pair_pass_rolling_or_not<NormalModel::kHertz, TangentialModel::kLiggghts>(worst);
       } else {
-        pair_pass<NormalModel::kHertz, TangentialModel::kLammps>(worst);
+        pair_pass_rolling_or_not<NormalModel::kHertz, TangentialModel::kLammps>(worst);
       }
     } else if (any.tangential == TangentialModel::kLiggghts) {
-      pair_pass<NormalModel::kHertzStiffness, TangentialModel::kLiggghts>(worst);
+      pair_pass_rolling_or_not<NormalModel::kHertzStiffness, TangentialModel::kLiggghts>(worst);
     } else {
-      pair_pass<NormalModel::kHertzStiffness, TangentialModel::kLammps>(worst);
+      pair_pass_rolling_or_not<NormalModel::kHertzStiffness, TangentialModel::kLammps>(worst);
     }
 #pragma omp for schedule(static)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
@@ -543,6 +573,11 @@ void Engine::compute_forces(bool second_half_kick) {
         tx -= r * fcx[q];
         ty -= r * fcy[q];
         tz -= r * fcz[q];
+        if (rolling) {
+          tx += sign * frx[q];
+          ty += sign * fry[q];
+          tz += sign * frz[q];
+        }
       }
       const auto i = static_cast<std::size_t>(k);
       if (backing) {

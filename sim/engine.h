@@ -112,8 +112,14 @@ class Engine {
   void permute_storage(const std::vector<std::uint32_t>& order);
   // Forces and torques; with second_half_kick also v += dt/2 F/m, w += dt/2 T/I.
   void compute_forces(bool second_half_kick);
+  // Per-pair forces into the pair arrays; worst overlap ratio into `worst`.
+  // kRolling: rolling friction in some pair (a pass without it is unchanged).
+  template <io::NormalModel kNormal, io::TangentialModel kTangential, bool kRolling>
+  void pair_pass(double& worst);
   template <io::NormalModel kNormal, io::TangentialModel kTangential>
-  void pair_pass(double& worst);  // per-pair forces into the pair arrays; worst overlap ratio into `worst`
+  void pair_pass_rolling_or_not(double& worst) {
+    rolling_ ? pair_pass<kNormal, kTangential, true>(worst) : pair_pass<kNormal, kTangential, false>(worst);
+  }
   void wall_contact(const PairLaw& law, std::size_t i, int axis, double sign, double gap, PairShear& shear,
                     std::size_t slot, double& fx, double& fy, double& fz, double& tx, double& ty, double& tz,
                     double& worst) const;
@@ -143,6 +149,7 @@ class Engine {
   bool backing_wall_ = true;
   bool side_walls_ = false;
   bool flowing_ = false;
+  bool rolling_ = false;  // some particle pair has rolling friction
 
   NeighborList list_;
   RebuildTrigger trigger_;
@@ -153,6 +160,7 @@ class Engine {
   std::vector<std::uint8_t> touching_;   // per pair: in contact at the last evaluation
   std::vector<double> pfx_, pfy_, pfz_;  // per pair: force on first
   std::vector<double> pcx_, pcy_, pcz_;  // per pair: n x F_t (torque = -r n x F_t)
+  std::vector<double> prx_, pry_, prz_;  // per pair, with rolling_: rolling torque on first
   PairShear wall_shear_;                 // backing wall, per particle
   PairShear side_shear_lo_, side_shear_hi_;
 

@@ -57,8 +57,9 @@ io::Frame head_on(int species, double radius, double mass, double v) {
 
 bool have_liggghts() { return std::system("command -v liggghts >/dev/null 2>&1") == 0; }
 
-// Last frame's x velocities of atoms 1 and 2 from a dump custom file.
-std::pair<double, double> final_vx(const fs::path& dump) {
+// Last frame's values of column `column` (0 = id) for atoms 1 and 2 of a dump
+// custom file of the deck's layout (id type x y z vx vy vz omegax omegay omegaz radius).
+std::pair<double, double> final_column(const fs::path& dump, int column) {
   std::ifstream in(dump);
   std::string line, last_atoms_block;
   std::vector<std::string> block;
@@ -71,11 +72,11 @@ std::pair<double, double> final_vx(const fs::path& dump) {
     }
     if (!in_atoms) continue;
     std::istringstream row(line);
-    long id, type;
-    double x, y, z, vx;
-    row >> id >> type >> x >> y >> z >> vx;
-    if (id == 1) v1 = vx;
-    if (id == 2) v2 = vx;
+    std::vector<double> values;
+    for (double v; row >> v;) values.push_back(v);
+    if (values.size() <= static_cast<std::size_t>(column)) continue;
+    if (values[0] == 1) v1 = values[column];
+    if (values[0] == 2) v2 = values[column];
   }
   return {v1, v2};
 }
@@ -121,26 +122,37 @@ TEST(LiggghtsDeckFiles, NeverOverwritesWithoutForce) {
   fs::remove_all(dir);
 }
 
+// Writes the deck of (scene, frame) into a fresh folder and runs it with
+// `launcher liggghts`; returns the folder (the caller removes it), or an empty
+// path after reporting the failure.
+fs::path run_deck(const io::Scene& scene, const io::Frame& frame, const io::LiggghtsDeckOptions& opt,
+                  const std::string& tag, const std::string& launcher) {
+  const fs::path dir = fs::temp_directory_path() / ("pf_lg_" + std::to_string(::getpid()) + "_" + tag);
+  fs::create_directories(dir);
+  io::write_liggghts_deck(scene, frame, (dir / "in.scene").string(), opt, true);
+  const std::string cmd =
+      "cd " + dir.string() + " && " + launcher + " liggghts -in in.scene -log none > out.txt 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    ADD_FAILURE() << "liggghts failed: " << cmd << "; see " << dir / "out.txt";
+    return {};
+  }
+  return dir;
+}
+
 // Restitution measured by running the exported deck with `launcher liggghts`.
 double liggghts_restitution(int species, double e, double v, const std::string& launcher) {
   const io::Scene scene = collision_scene(species == io::kLubricant ? e : 0.051);
   const double d = species == io::kBulk ? scene.bulk.diameter : scene.lubricant.diameter;
   const double density = species == io::kBulk ? scene.bulk.density : scene.lubricant.density;
   const double mass = density * M_PI / 6 * d * d * d;
-  const fs::path dir = fs::temp_directory_path() / ("pf_lg_" + std::to_string(::getpid()) + "_" +
-                                                    std::to_string(species) + "_" + std::to_string(v));
-  fs::create_directories(dir);
   io::LiggghtsDeckOptions opt;
   // The gap closes at 0.2 r / v; the contact lasts < 0.01; run well past it.
   opt.run_steps = std::llround((0.2 * d / 2 / v + 0.05) / scene.time_step);
   opt.dump_every = opt.run_steps;
-  io::write_liggghts_deck(scene, head_on(species, d / 2, mass, v), (dir / "in.scene").string(), opt, true);
-  const std::string cmd = "cd " + dir.string() + " && " + launcher + " liggghts -in in.scene -log none > out.txt 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
-    ADD_FAILURE() << "liggghts failed: " << cmd << "; see " << dir / "out.txt";
-    return NAN;
-  }
-  const auto [v1, v2] = final_vx(dir / "dump.scene");
+  const fs::path dir = run_deck(scene, head_on(species, d / 2, mass, v), opt,
+                                std::to_string(species) + "_" + std::to_string(v), launcher);
+  if (dir.empty()) return NAN;
+  const auto [v1, v2] = final_column(dir / "dump.scene", 5);
   fs::remove_all(dir);
   const double e_measured = (v2 - v1) / v;
   std::cout << launcher << " LIGGGHTS e(species " << species << ", v " << v << ") = " << e_measured << " (target "
@@ -165,6 +177,52 @@ TEST(LiggghtsDeckMpi, TwoRanksGiveTheSameRebound) {
   const double serial = liggghts_restitution(io::kBulk, 0.7, 0.5, "");
   const double two_ranks = liggghts_restitution(io::kBulk, 0.7, 0.5, "mpirun --allow-run-as-root --oversubscribe -np 2");
   EXPECT_NEAR(two_ranks, serial, 1e-9);
+}
+
+// Rolling friction maps to `rolling_friction cdt` with the same coefficients:
+// two bulk spheres held by cohesion in zero gravity, spinning like meshed gears
+// about z (no sliding at the contact), slow down at mu_r F_el R* / I in
+// LIGGGHTS as in the analytical solution (tests/sim/engine_test.cpp has the
+// same check of our engine). F_el = k_n delta at the elastic-cohesive balance.
+TEST(LiggghtsDeckRolling, MeshedSpinningPairSlowsAtTheCdtRate) {
+  if (!have_liggghts())
+    GTEST_SKIP() << "liggghts not installed (apt-get install --no-install-recommends liggghts)";
+  const double c = 1e5, mu_r = 0.05, r = 0.5, r_eff = 0.25, w0 = 2.0;
+  const io::Scene scene = io::read_scene(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/seed_nr0.ini",
+                                         {"box.gravity=0", "cohesion.bulk-bulk=" + std::to_string(c),
+                                          "rolling_friction.bulk-bulk=0.05", "run.time_step=1e-5"});
+  const std::string deck = io::liggghts_input_text(scene, head_on(io::kBulk, r, 1, 0), {});
+  EXPECT_NE(deck.find("coefficientRollingFriction peratomtypepair 3 0.05 0 0 0 0 0 0 0 0"),
+            std::string::npos);
+  EXPECT_NE(deck.find("cohesion sjkr rolling_friction cdt"), std::string::npos);
+
+  const double y_eff = scene.youngs_modulus / (2 * (1 - scene.poisson_ratio * scene.poisson_ratio));
+  const auto excess = [&](double delta) {  // elastic minus SJKR force of two spheres of radius r
+    const double d = 2 * r - delta;
+    const double area = M_PI / 4 * delta * (2 * r - delta) * (2 * r - delta) * (4 * r - delta) / (d * d);
+    return (4.0 / 3.0) * y_eff * std::sqrt(r_eff) * std::pow(delta, 1.5) - c * area;
+  };
+  double lo = 1e-9, hi = 0.1;
+  for (int k = 0; k < 200; ++k) (excess(0.5 * (lo + hi)) < 0 ? lo : hi) = 0.5 * (lo + hi);
+  const double delta = 0.5 * (lo + hi);
+  const double rate =
+      mu_r * (4.0 / 3.0) * y_eff * std::sqrt(r_eff) * std::pow(delta, 1.5) * r_eff / (0.4 * r * r);
+
+  io::Frame f = head_on(io::kBulk, r, 1, 0);
+  f.particles.x[0] = 2.5 - 0.5 * (2 * r - delta);
+  f.particles.x[1] = 2.5 + 0.5 * (2 * r - delta);
+  f.particles.wz[0] = w0;
+  f.particles.wz[1] = -w0;
+  io::LiggghtsDeckOptions opt;
+  opt.run_steps = std::llround(0.5 * w0 / rate / scene.time_step);  // half way to a stop
+  opt.dump_every = opt.run_steps;
+  const fs::path dir = run_deck(scene, f, opt, "rolling", "");
+  if (dir.empty()) return;
+  const auto [w1, w2] = final_column(dir / "dump.scene", 10);
+  fs::remove_all(dir);
+  const double expected = w0 - rate * static_cast<double>(opt.run_steps) * scene.time_step;
+  EXPECT_NEAR(w1, expected, 1e-3 * w0);
+  EXPECT_NEAR(w2, -expected, 1e-3 * w0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Pairs, LiggghtsDeck,

@@ -101,6 +101,22 @@ TEST(Scene, OverrideWinsOverFile) {
   EXPECT_EQ(s.lubricant.count, 50 * 180);
 }
 
+// Not in the paper's model: absent means 0, so older scenes and trajectories still read.
+TEST(Scene, RollingFrictionIsOptionalAndChecked) {
+  const Scene plain = read_scene(example_path("seed_nr0.ini"));
+  for (const auto& row : plain.pair) {
+    for (const auto& m : row) EXPECT_EQ(m.rolling_friction, 0.0);
+  }
+  const Scene s = read_scene(example_path("seed_nr0.ini"), {"rolling_friction.bulk-lubricant=0.1"});
+  EXPECT_DOUBLE_EQ(s.material(io::kLubricant, io::kBulk).rolling_friction, 0.1);  // symmetric
+  EXPECT_EQ(parse_scene(io::to_ini(s), "round trip").material(io::kBulk, io::kLubricant).rolling_friction,
+            0.1);
+  const SceneError e =
+      expect_error(read_text(example_path("seed_nr0.ini")) + "\n[rolling_friction]\nbulk-bed = -0.2\n");
+  EXPECT_EQ(e.key(), "rolling_friction.bulk-bed");
+  EXPECT_GT(e.line(), 0);
+}
+
 TEST(Scene, MissingFileNamesThePath) {
   try {
     read_scene("/nonexistent/scene.ini");

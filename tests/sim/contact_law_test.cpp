@@ -109,6 +109,38 @@ TEST(ContactLaw, HertzElasticAndDampingTerms) {
   EXPECT_NEAR(out.force.z(), out.f_normal, 1e-12 * elastic);
 }
 
+// CDT (dem-anchors 1.6): |torque| = mu_r k_n delta R* against w_i - w_j, its
+// part along the normal removed; none without relative spin or without mu_r.
+TEST(ContactLaw, RollingFrictionOpposesTheRelativeSpinWithoutTwisting) {
+  io::Scene s = test::seed_scene();
+  s.pair[io::kBulk][io::kLubricant].rolling_friction = 0.2;
+  const PairLaw law = make_pair_law(s, io::kLubricant, io::kBulk);
+  EXPECT_EQ(law.rolling_friction, 0.2);
+  const double r_i = 0.05, r_j = 0.5, delta = 1e-4, r_eff = 1.0 / (1.0 / r_i + 1.0 / r_j);
+  ContactInput in = touching(delta, r_i, r_j, 1e-3, 1.0);  // n = z
+  in.w_rel = Vec3(3.0, 0.0, 4.0);                          // |w| = 5, twist part 4
+  Vec3 shear = Vec3::Zero();
+  const ContactOutput out = evaluate_contact(law, in, shear, 1e-6);
+  const double f_elastic = (4.0 / 3.0) * law.y_eff * std::sqrt(r_eff) * std::pow(delta, 1.5);
+  const double full = 0.2 * f_elastic * r_eff;
+  EXPECT_NEAR(out.torque_rolling.x(), -full * 3.0 / 5.0, 1e-12 * full);
+  EXPECT_EQ(out.torque_rolling.y(), 0.0);
+  EXPECT_NEAR(out.torque_rolling.z(), 0.0, 1e-15 * full);
+  // Cohesion and damping load the contact but not the lever: F_el only.
+  EXPECT_GT(std::abs(out.f_normal - f_elastic), 0.1 * f_elastic);
+
+  in.w_rel = Vec3(0.0, 0.0, 7.0);  // pure twist
+  EXPECT_NEAR(evaluate_contact(law, in, shear, 1e-6).torque_rolling.norm(), 0.0, 1e-15 * full);
+  in.w_rel = Vec3::Zero();
+  EXPECT_TRUE(evaluate_contact(law, in, shear, 1e-6).torque_rolling.isZero());
+  in.w_rel = Vec3(3.0, 0.0, 4.0);
+  const PairLaw none = make_pair_law(test::seed_scene(), io::kLubricant, io::kBulk);
+  EXPECT_TRUE(evaluate_contact(none, in, shear, 1e-6).torque_rolling.isZero());
+
+  s.pair[io::kBulk][io::kLubricant].rolling_friction = -0.1;
+  EXPECT_THROW(make_pair_law(s, io::kBulk, io::kLubricant), std::invalid_argument);
+}
+
 TEST(ContactLaw, PlaneIsASphereOfInfiniteRadiusAndMass) {
   const io::Scene s = test::seed_scene();
   const PairLaw law = make_pair_law(s, io::kLubricant, io::kBed);

@@ -216,6 +216,95 @@ TEST(EngineVerification, SphereOnTheBackingWallRollsOrSlides) {
   }
 }
 
+// Rolling friction through the wall path (CDT, M = mu_r N r against the spin):
+// a rolling sphere obeys m a = m g sin(theta) - F, (2/5) m r^2 a / r = F r - mu_r N r,
+// so a = (5/7) g (sin(theta) - mu_r cos(theta)); below tan(theta) = mu_r it stops and stays.
+TEST(EngineVerification, RollingFrictionOnTheBackingWallSlowsARollingSphere) {
+  omp_set_num_threads(1);
+  const double mu_r = 0.1;
+  for (double theta_deg : {10.0, 3.0}) {
+    io::Scene s = test::seed_scene();
+    s.lubricant.count = 0;
+    s.inclination_deg = theta_deg;
+    s.time_step = 1e-4;
+    s.pair[io::kBulk][io::kBed].rolling_friction = s.pair[io::kBed][io::kBulk].rolling_friction = mu_r;
+    io::Frame f;
+    f.box.lo = {0, 0, 0};
+    f.box.hi = {5, 5, 5};
+    auto& a = f.particles;
+    a.resize(1);
+    a.id[0] = 0;
+    a.species[0] = io::kBulk;
+    a.radius[0] = 0.5;
+    a.mass[0] = 1.0;
+    a.x[0] = a.y[0] = 2.5;
+    a.z[0] = 0.5;
+    const double v_start = theta_deg < 5.0 ? 0.05 : 0.0;  // down the slope, rolling
+    a.vx[0] = v_start;
+    a.wy[0] = v_start / 0.5;
+    a.vy[0] = a.vz[0] = a.wx[0] = a.wz[0] = 0.0;
+    Engine e(s, f);
+    for (int k = 0; k < 3000; ++k) e.step();  // the normal bounce decays
+    const double v0 = e.particles().vx[0];
+    for (int k = 0; k < 2000; ++k) e.step();
+    const double accel = (e.particles().vx[0] - v0) / 0.2;
+    const double th = theta_deg * std::numbers::pi / 180.0;
+    const double expected = 5.0 / 7.0 * (std::sin(th) - mu_r * std::cos(th));
+    EXPECT_NEAR(accel, expected, 0.01 * std::abs(expected)) << theta_deg << " deg";
+    EXPECT_NEAR(e.particles().vx[0], 0.5 * e.particles().wy[0], 1e-3 * std::abs(e.particles().vx[0]));
+    if (expected < 0.0) {
+      // Stopped at 1.5 tau (v_start / |a|): at rest within the CDT's one-step jitter.
+      for (int k = 0; k < 20000; ++k) e.step();
+      EXPECT_LT(std::abs(e.particles().vx[0]), 1e-3);
+    }
+  }
+}
+
+// Rolling friction through the pair path: two spheres held by cohesion in
+// zero gravity, spinning like meshed gears (w_j = -w_i about an axis normal
+// to the contact: the surfaces do not slide, so no tangential force). The CDT
+// torque mu_r F_el R* slows each at mu_r F_el R* / I; F_el = k_n delta at the
+// elastic-cohesive equilibrium.
+TEST(EngineVerification, RollingFrictionBetweenTwoSpheresSlowsTheirRelativeSpin) {
+  omp_set_num_threads(1);
+  io::Scene s = elastic_scene(1e-5);
+  const double c = 1e5, mu_r = 0.05, r = 0.5, r_eff = 0.25, w0 = 2.0;
+  s.pair[io::kBulk][io::kBulk] = io::PairMaterial{0.3, 0.5, c, mu_r};
+  // Equilibrium overlap: (4/3) Y* sqrt(R*) delta^{3/2} = C pi delta (2r - delta)(2r - delta)(4r - delta)/(4
+  // d^2).
+  const double y_eff = effective_youngs_modulus(s.youngs_modulus, s.poisson_ratio);
+  const auto excess = [&](double delta) {
+    const double d = 2 * r - delta;
+    const double area =
+        std::numbers::pi / 4 * delta * (2 * r - delta) * (2 * r - delta) * (4 * r - delta) / (d * d);
+    return (4.0 / 3.0) * y_eff * std::sqrt(r_eff) * std::pow(delta, 1.5) - c * area;
+  };
+  double lo = 1e-9, hi = 0.1;
+  for (int k = 0; k < 200; ++k) (excess(0.5 * (lo + hi)) < 0 ? lo : hi) = 0.5 * (lo + hi);
+  const double delta = 0.5 * (lo + hi);
+  const double f_elastic = (4.0 / 3.0) * y_eff * std::sqrt(r_eff) * std::pow(delta, 1.5);
+  const double inertia = 0.4 * 1.0 * r * r;
+  const double rate = mu_r * f_elastic * r_eff / inertia;
+
+  io::Frame f = gas(2, 1);
+  auto& a = f.particles;
+  for (std::size_t k = 0; k < 2; ++k) {
+    a.x[k] = 5.0 + (k == 0 ? 0.5 : -0.5) * (2 * r - delta);
+    a.y[k] = a.z[k] = 5.0;
+    a.vx[k] = a.vy[k] = a.vz[k] = a.wx[k] = a.wy[k] = 0.0;
+    a.wz[k] = k == 0 ? w0 : -w0;
+  }
+  Engine e(s, f);
+  const double t = 0.5 * w0 / rate;  // half way to a stop
+  const auto steps = std::llround(t / 1e-5);
+  for (long long k = 0; k < steps; ++k) e.step();
+  const double elapsed = static_cast<double>(steps) * 1e-5;
+  const Particles& p = e.particles();
+  EXPECT_NEAR(p.wz[0], w0 - rate * elapsed, 1e-3 * w0);
+  EXPECT_NEAR(p.wz[1], -(w0 - rate * elapsed), 1e-3 * w0);
+  EXPECT_NEAR(p.vy[0], 0.0, 1e-6);  // no sliding force
+}
+
 // A tiny lubricated chute at the seed parameters (density reading).
 io::Scene tiny_chute() {
   io::Scene s = test::seed_scene();
