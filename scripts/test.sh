@@ -15,7 +15,7 @@ bash scripts/build.sh
 # estimate, which ASan's shadow memory inflates ~5x.
 asan_exclude='^XzRenderer\.|^Render\.|^MemoryLimit\.EstimateBoundsTheMeasuredPeakRss$'
 cmake -S . -B build-asan -DPOWDERFLOW_SANITIZE=ON -DPOWDERFLOW_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build-asan -j"$(nproc)"
+cmake --build build-asan -j"$(nproc)" --target unit_and_verification_tests
 (cd build-asan &&
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \

@@ -11,6 +11,7 @@ function(powderflow_add_test name)
     POWDERFLOW_BINARY="$<TARGET_FILE:powderflow>")
   add_dependencies(${name} powderflow)
   gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+  set_property(GLOBAL APPEND PROPERTY powderflow_tests_${T_LABEL} ${name})
 endfunction()
 
 add_subdirectory(io)
@@ -20,3 +21,9 @@ add_subdirectory(viz)
 add_subdirectory(architecture)
 add_subdirectory(reliability)
 add_subdirectory(apps)
+
+# The sanitizer stage of scripts/test.sh runs only the unit and verification
+# tests: it builds just their programs (and powderflow, which they run).
+get_property(unit_tests GLOBAL PROPERTY powderflow_tests_unit)
+get_property(verification_tests GLOBAL PROPERTY powderflow_tests_verification)
+add_custom_target(unit_and_verification_tests DEPENDS ${unit_tests} ${verification_tests})
