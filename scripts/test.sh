@@ -14,7 +14,10 @@ bash scripts/build.sh
 # suppression cannot name them), and the peak-RSS bound of the memory
 # estimate, which ASan's shadow memory inflates ~5x.
 asan_exclude='^XzRenderer\.|^Render\.|^MemoryLimit\.EstimateBoundsTheMeasuredPeakRss$'
-cmake -S . -B build-asan -DPOWDERFLOW_SANITIZE=ON -DPOWDERFLOW_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+# -O1 (ASan's advice): compiling dominates this stage, and -O1 compiles the
+# engine's SIMD pair passes ~25 % faster than -O2.
+cmake -S . -B build-asan -DPOWDERFLOW_SANITIZE=ON -DPOWDERFLOW_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" >/dev/null
 cmake --build build-asan -j"$(nproc)" --target unit_and_verification_tests
 (cd build-asan &&
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
