@@ -429,6 +429,12 @@ void run_case(const Plan& plan, const Case& c, int threads, int jobs) {
       return;
     }
     if (carried.state != TrajectoryState::kContinuable) {
+      // The reader's own message says why (not HDF5, not a trajectory, ...).
+      try {
+        io::H5mdReader unreadable(carried_checkpoint(c).string());
+      } catch (const std::exception& e) {
+        throw std::runtime_error(std::string("carried checkpoint unreadable: ") + e.what());
+      }
       throw std::runtime_error(carried_checkpoint(c).string() + ": holds no checkpoint to continue from");
     }
     before = carried;

@@ -463,7 +463,7 @@ TEST(Sweep, AFailedCaseDoesNotStopTheOthers) {
         << read_text(dir / "log.txt");
     const std::string log = read_text(out / "sweep.log");
     EXPECT_NE(log.find(kCase0 + ": failed: "), std::string::npos) << log;
-    EXPECT_NE(log.find("checkpoint.h5"), std::string::npos) << log;
+    EXPECT_NE(log.find("checkpoint.h5: not an HDF5 file"), std::string::npos) << log;
     EXPECT_NE(read_text(dir / "log.txt").find("checkpoint.h5"), std::string::npos)
         << read_text(dir / "log.txt");
     EXPECT_NE(log.find(kCase100 + ": analysed"), std::string::npos) << "jobs " << jobs << ":\n" << log;
