@@ -178,29 +178,40 @@ TEST(EngineVerification, PairAcrossEachPeriodicBoundaryFeelsTheSameForce) {
   }
 }
 
+io::Scene sphere_on_the_wall_scene(double theta_deg) {
+  io::Scene s = test::seed_scene();
+  s.lubricant.count = 0;
+  s.inclination_deg = theta_deg;
+  s.time_step = 1e-4;
+  return s;
+}
+
+// One bulk sphere (d = 1, m = 1) resting on the backing wall, rolling down the slope at v.
+io::Frame sphere_on_the_wall(double v) {
+  io::Frame f;
+  f.box.lo = {0, 0, 0};
+  f.box.hi = {5, 5, 5};
+  auto& a = f.particles;
+  a.resize(1);
+  a.id[0] = 0;
+  a.species[0] = io::kBulk;
+  a.radius[0] = 0.5;
+  a.mass[0] = 1.0;
+  a.x[0] = a.y[0] = 2.5;
+  a.z[0] = 0.5;
+  a.vy[0] = a.vz[0] = a.wx[0] = a.wz[0] = 0.0;
+  a.vx[0] = v;
+  a.wy[0] = v / 0.5;
+  return f;
+}
+
 // One bulk sphere on the backing wall (bulk-bed material, mu = 0.2): it rolls
 // without slip at a = 5/7 g sin(theta) when tan(theta) < 7 mu / 2, and slides
 // at a = g (sin(theta) - mu cos(theta)) beyond. Checks wall forces and torques.
 TEST(EngineVerification, SphereOnTheBackingWallRollsOrSlides) {
   omp_set_num_threads(1);
   for (double theta_deg : {10.0, 45.0}) {
-    io::Scene s = test::seed_scene();
-    s.lubricant.count = 0;
-    s.inclination_deg = theta_deg;
-    s.time_step = 1e-4;
-    io::Frame f;
-    f.box.lo = {0, 0, 0};
-    f.box.hi = {5, 5, 5};
-    auto& a = f.particles;
-    a.resize(1);
-    a.id[0] = 0;
-    a.species[0] = io::kBulk;
-    a.radius[0] = 0.5;
-    a.mass[0] = 1.0;
-    a.x[0] = a.y[0] = 2.5;
-    a.z[0] = 0.5;
-    a.vx[0] = a.vy[0] = a.vz[0] = a.wx[0] = a.wy[0] = a.wz[0] = 0.0;
-    Engine e(s, f);
+    Engine e(sphere_on_the_wall_scene(theta_deg), sphere_on_the_wall(0.0));
     for (int k = 0; k < 3000; ++k) e.step();  // the normal bounce decays
     const double v0 = e.particles().vx[0];
     for (int k = 0; k < 5000; ++k) e.step();
@@ -223,27 +234,9 @@ TEST(EngineVerification, RollingFrictionOnTheBackingWallSlowsARollingSphere) {
   omp_set_num_threads(1);
   const double mu_r = 0.1;
   for (double theta_deg : {10.0, 3.0}) {
-    io::Scene s = test::seed_scene();
-    s.lubricant.count = 0;
-    s.inclination_deg = theta_deg;
-    s.time_step = 1e-4;
+    io::Scene s = sphere_on_the_wall_scene(theta_deg);
     s.pair[io::kBulk][io::kBed].rolling_friction = s.pair[io::kBed][io::kBulk].rolling_friction = mu_r;
-    io::Frame f;
-    f.box.lo = {0, 0, 0};
-    f.box.hi = {5, 5, 5};
-    auto& a = f.particles;
-    a.resize(1);
-    a.id[0] = 0;
-    a.species[0] = io::kBulk;
-    a.radius[0] = 0.5;
-    a.mass[0] = 1.0;
-    a.x[0] = a.y[0] = 2.5;
-    a.z[0] = 0.5;
-    const double v_start = theta_deg < 5.0 ? 0.05 : 0.0;  // down the slope, rolling
-    a.vx[0] = v_start;
-    a.wy[0] = v_start / 0.5;
-    a.vy[0] = a.vz[0] = a.wx[0] = a.wz[0] = 0.0;
-    Engine e(s, f);
+    Engine e(s, sphere_on_the_wall(theta_deg < 5.0 ? 0.05 : 0.0));
     for (int k = 0; k < 3000; ++k) e.step();  // the normal bounce decays
     const double v0 = e.particles().vx[0];
     for (int k = 0; k < 2000; ++k) e.step();
