@@ -81,10 +81,7 @@ std::string liggghts_input_text(const Scene& scene, const Frame& initial, const 
   bool any_bed = false;
   for (auto s : initial.particles.species) any_bed = any_bed || s == kBed;
   // rolling_friction cdt only when a pair has it: the paper's decks stay as they were.
-  bool rolling = false;
-  for (const auto& row : scene.pair) {
-    for (const auto& m : row) rolling = rolling || m.rolling_friction > 0.0;
-  }
+  const bool rolling = has_rolling_friction(scene);
   const char* rolling_model = rolling ? " rolling_friction cdt" : "";
 
   std::ostringstream in;

@@ -498,6 +498,15 @@ Scene read_scene(const std::string& path, const std::vector<std::string>& overri
   return parse_scene(text.str(), path, overrides);
 }
 
+bool has_rolling_friction(const Scene& scene) {
+  for (const auto& row : scene.pair) {
+    for (const auto& m : row) {
+      if (m.rolling_friction > 0.0) return true;
+    }
+  }
+  return false;
+}
+
 std::string to_ini(const Scene& scene) {
   std::ostringstream out;
   std::string section;

@@ -121,4 +121,7 @@ const std::vector<SceneKey>& scene_keys();
 
 std::string pair_name(int a, int b);  // "bulk-lubricant", ...
 
+// Some pair has rolling friction (the engine, the deck and the memory estimate then carry it).
+bool has_rolling_friction(const Scene& scene);
+
 }  // namespace powderflow::io

@@ -23,6 +23,8 @@ constexpr double kParticleBytes = 164 + 40 + 72 + 300 + 96;
 // grown by doubling may hold up to twice that (counted once: at dense packing
 // the pairs per particle below already bound the average from above).
 constexpr double kPairBytes = 8 + 8 + 24 + 1 + 48 + 40;
+// With rolling friction in some pair: the pair's rolling torque, 24.
+constexpr double kRollingPairBytes = 24;
 // Verlet pairs per particle at random close packing with the 0.2 d skin,
 // averaged over a bulk + lubricant mix: an upper value, checked against the
 // peak RSS of real runs in tests/reliability/memory_limit_test.cpp.
@@ -37,7 +39,9 @@ MemoryEstimate estimate_memory(const io::Scene& scene) {
   const double bed = std::floor(scene.length_x / scene.bed_spacing + 1e-9) *
                      std::floor(scene.length_y / scene.bed_spacing + 1e-9);
   e.particles = static_cast<std::int64_t>(bed) + scene.bulk.count + scene.lubricant.count;
-  e.bytes_per_particle = kParticleBytes + kPairsPerParticle * kPairBytes;
+  const bool rolling = io::has_rolling_friction(scene);
+  e.bytes_per_particle =
+      kParticleBytes + kPairsPerParticle * (kPairBytes + (rolling ? kRollingPairBytes : 0.0));
   e.fixed_bytes = kFixedBytes;
   e.total_bytes = e.fixed_bytes + e.bytes_per_particle * static_cast<double>(e.particles);
   return e;
