@@ -87,9 +87,7 @@ std::string liggghts_input_text(const Scene& scene, const Frame& initial, const 
   std::ostringstream in;
   in << "# LIGGGHTS 3.8 input written by powderflow from scene '" << scene.name << "' (" << scene.source
      << ")\n"
-     << "# Run: liggghts -in "
-     << "in.scene"
-     << "   or   mpirun -np 2 liggghts -in in.scene\n"
+     << "# Run: liggghts -in in.scene   or   mpirun -np 2 liggghts -in in.scene\n"
      << "# Units are the scene's reduced units (d_p = m_p = g = 1) under `units lj`.\n"
      << "# Mapping (docs/liggghts.md): one Young's modulus and Poisson ratio for every type;\n"
      << "# restitution, friction, SJKR cohesion energy density (and CDT rolling friction) per type pair;\n"
