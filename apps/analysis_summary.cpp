@@ -250,6 +250,8 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
   cov["fraction_above_0.5"] = est("coverage_above_0.5");
   cov["fraction_above_0.9"] = est("coverage_above_0.9");
   cov["free_lubricant"] = est("free_lubricant");
+  // Fell out of the chute (below the bed; analysis::drop_fallen): in no count above.
+  summary["fallen"] = est("fallen");
   cov["fallbacks_total"] = table.sum("coverage_fallbacks");
   io::Json& fl = summary["flow"];
   for (const char* key : {"flow_rate_bulk", "thickness", "free_surface", "layer_bottom", "base",

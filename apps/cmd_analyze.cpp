@@ -94,16 +94,21 @@ class Trajectory {
     return std::nullopt;
   }
 
-  // f(index, frame) for every frame (wanted == nullptr) or the wanted ones.
-  // Warnings (dropped frames) go to `warn` once per call.
-  void for_each(const std::function<void(std::size_t, const io::Frame&)>& f, const std::vector<char>* wanted,
-                const std::function<void(const std::string&)>& warn) const {
+  // f(index, frame, fallen) for every frame (wanted == nullptr) or the wanted
+  // ones; the frame without the particles that fell out of the chute, and
+  // how many those were (analysis::drop_fallen). Warnings (dropped frames) go
+  // to `warn` once per call.
+  void for_each(const std::function<void(std::size_t, const io::Frame&, std::size_t)>& f,
+                const std::vector<char>* wanted, const std::function<void(const std::string&)>& warn) const {
     std::size_t index = 0;
     std::int64_t last_step = -1;
-    const auto visit = [&](const io::Frame& frame) {
+    const auto visit = [&](io::Frame&& frame) {
       if (index > 0 && frame.step <= last_step) return false;
       last_step = frame.step;
-      if (!wanted || (index < wanted->size() && (*wanted)[index])) f(index, frame);
+      if (!wanted || (index < wanted->size() && (*wanted)[index])) {
+        const std::size_t fallen = analysis::drop_fallen(frame);
+        f(index, frame, fallen);
+      }
       ++index;
       return true;
     };
@@ -125,7 +130,7 @@ class Trajectory {
     for (const auto& path : dumps_) {
       io::LiggghtsDumpReader reader(path, dump_options_);
       while (reader.next(frame)) {
-        if (!visit(frame)) {
+        if (!visit(io::Frame(frame))) {
           warn(path + ": timestep " + std::to_string(frame.step) + " does not follow " +
                std::to_string(last_step) + "; frame skipped");
         }
@@ -271,7 +276,7 @@ int run(const Settings& s) {
   std::vector<KineticEnergy> ke;
   double z_lo = INFINITY, z_hi = -INFINITY;
   traj.for_each(
-      [&](std::size_t, const io::Frame& f) {
+      [&](std::size_t, const io::Frame& f, std::size_t) {
         times.push_back(f.time);
         steps.push_back(f.step);
         ke.push_back(kinetic_energy(f));
@@ -374,7 +379,7 @@ int run(const Settings& s) {
   double length_x = 0, length_y = 0;
 
   traj.for_each(
-      [&](std::size_t k, const io::Frame& f) {
+      [&](std::size_t k, const io::Frame& f, std::size_t fallen) {
         const auto& p = f.particles;
         length_x = f.box.length(0);
         length_y = f.box.length(1);
@@ -389,6 +394,7 @@ int run(const Settings& s) {
         const auto put = [&row](std::string key, double v) { row.emplace_back(std::move(key), v); };
         put("ke_translational", ke[k].translational);
         put("ke_rotational", ke[k].rotational);
+        put("fallen", static_cast<double>(fallen));
         contacts_csv << f.time << "," << f.step;
         for (const auto& [a, b] : species_pairs()) {
           put("n_" + pair_key(a, b), static_cast<double>(contacts.n(a, b)));
@@ -475,7 +481,9 @@ int run(const Settings& s) {
             sum_z += p.z[i];
             ++count;
           }
-          if (count > 0) put("height_" + io::kSpeciesNames[static_cast<std::size_t>(sp)], sum_z / static_cast<double>(count));
+          if (count > 0)
+            put("height_" + io::kSpeciesNames[static_cast<std::size_t>(sp)],
+                sum_z / static_cast<double>(count));
         }
         table.add_row(f.time, f.step, row);
         flow_csv << f.time << "," << flow.flow_rate << "," << flow.thickness << "," << flow.free_surface

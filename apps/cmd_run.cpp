@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -66,6 +67,10 @@ class ProgressBar {
                   p.settling ? "[filling]" : "[flow]", p.time, static_cast<long long>(p.step),
                   static_cast<long long>(p.total_steps), rate, rate * static_cast<double>(p.particles),
                   duration_text(eta).c_str(), p.kinetic_energy);
+    if (p.drained > 0) {
+      const std::size_t used = std::strlen(line);
+      std::snprintf(line + used, sizeof line - used, "  drained %zu", p.drained);
+    }
     if (tty_) {
       std::fprintf(stderr, "\r%-120s", line);
       dirty_ = true;
@@ -96,6 +101,7 @@ void print_summary(const sim::RunSummary& s, const std::string& path) {
             << "  wall time: " << duration_text(s.wall_seconds) << " (" << s.wall_seconds << " s)\n"
             << "  particle-steps/s: " << s.particle_steps_per_second << " (mobile particles)\n"
             << "  neighbour-list rebuilds: " << s.neighbor_rebuilds << "\n"
+            << "  drained (fell out of the chute): " << s.drained << "\n"
             << "  frames written: " << s.frames_written << " (" << s.frames_in_file << " in file)\n"
             << "  flow time reached: " << s.final_time << " tau\n"
             << "  steady state: ";

@@ -233,6 +233,10 @@ std::vector<KeyDef> make_keys() {
                "flat wall at the bed centres' height acting on mobile particles, so lubricant cannot fall "
                "through the bed's holes",
                &Scene::bed_backing_wall));
+  add(real_key("bed.drain_depth", "d_p", 1, kNonNegative,
+               "a mobile particle whose centre falls this far below the bed's bottom has fallen out of the "
+               "chute (possible only without the backing wall): it leaves the run, frozen where it crossed",
+               &Scene::bed_drain_depth));
 
   add(choice_key<NormalModel>("contact.normal_model", NormalModel::kHertz,
                               {{"hertz", NormalModel::kHertz}, {"hertz-stiffness", NormalModel::kHertzStiffness}},

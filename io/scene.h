@@ -57,6 +57,7 @@ struct Scene {
   double bed_diameter = 1.0;
   double bed_spacing = 1.0;  // simple cubic lattice pitch, d_p
   bool bed_backing_wall = true;
+  double bed_drain_depth = 1.0;  // d_p below the bed's bottom where mobile particles leave the run
 
   // [contact]
   NormalModel normal_model = NormalModel::kHertz;

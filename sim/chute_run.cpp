@@ -49,7 +49,8 @@ void report_startup(const Engine& e, const io::Scene& scene, const RunOptions& o
       0.5 * scene.lubricant.diameter * (1.0 - scene.lubricant.polydispersity) < hole) {
     options.info("WARNING: bed.backing_wall is off and lubricant (r = " +
                  std::to_string(0.5 * scene.lubricant.diameter) + ") fits through the bed's holes (radius " +
-                 std::to_string(hole) + "): it will fall out of the chute");
+                 std::to_string(hole) + "): it will fall out of the chute and leave the run at z < " +
+                 std::to_string(e.drain_height()) + " (bed.drain_depth)");
   }
   std::ostringstream lists;
   lists << "neighbour list: Verlet skin " << kSkinFraction << " x smallest mobile diameter, "
@@ -70,6 +71,7 @@ RunProgress progress_of(const Engine& e, bool settling, std::int64_t total, std:
   p.time = e.time();
   p.kinetic_energy = e.kinetic_energy();
   p.particles = mobile;
+  p.drained = e.num_drained();
   return p;
 }
 
@@ -168,6 +170,7 @@ void finish(const Engine& engine, io::H5mdWriter& writer, RunSummary& summary, C
   summary.steady_state_time = engine.steady_state_time();
   summary.final_time = engine.time();
   summary.neighbor_rebuilds = engine.num_rebuilds();
+  summary.drained = engine.num_drained();
 }
 
 }  // namespace

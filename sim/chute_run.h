@@ -22,7 +22,8 @@ struct RunProgress {
   std::int64_t total_steps = 0;
   double time = 0.0;  // tau, of the current phase
   double kinetic_energy = 0.0;
-  std::size_t particles = 0;  // mobile
+  std::size_t particles = 0;  // mobile at the start of the phase
+  std::size_t drained = 0;    // fallen out of the chute so far (Engine::num_drained)
 };
 
 struct RunOptions {
@@ -45,6 +46,7 @@ struct RunSummary {
   std::size_t frames_written = 0;          // by this call
   std::size_t neighbor_rebuilds = 0;       // by this call
   std::size_t frames_in_file = 0;
+  std::size_t drained = 0;  // particles fallen out of the chute by the end (Engine::num_drained)
   std::optional<double> steady_state_time;  // tau of flow
   double final_time = 0.0;
 };

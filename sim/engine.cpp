@@ -77,6 +77,12 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
 
   const io::ParticleArrays &a = initial.particles;
   const std::size_t n = a.size();
+  double bed_bottom = kInf;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (a.species[i] == io::kBed) bed_bottom = std::min(bed_bottom, a.z[i] - a.radius[i]);
+  }
+  // Without a bed there is nothing to fall out of: no drain plane.
+  drain_z_ = std::isfinite(bed_bottom) ? bed_bottom - scene.bed_drain_depth : -kInf;
   p_.resize(n);
   std::array<bool, io::kNumSpecies> present{};
   double d_min = kInf;
@@ -96,7 +102,11 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
     p_.radius[i] = a.radius[i];
     p_.inv_radius[i] = 1.0 / a.radius[i];
     p_.mass[i] = a.mass[i];
-    const bool fixed = s == io::kBed;
+    // A checkpoint's particles below the drain plane drained before it was
+    // taken (step() drains in the step that crosses): the same state again.
+    p_.drained[i] = s != io::kBed && a.z[i] < drain_z_;
+    drained_ += p_.drained[i];
+    const bool fixed = s == io::kBed || p_.drained[i];
     p_.inv_mass[i] = fixed ? 0.0 : 1.0 / a.mass[i];
     p_.inv_inertia[i] = fixed ? 0.0 : 1.0 / (0.4 * a.mass[i] * a.radius[i] * a.radius[i]);
     p_.x[i] = a.x[i];
@@ -108,7 +118,7 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
     p_.wx[i] = fixed ? 0.0 : a.wx[i];
     p_.wy[i] = fixed ? 0.0 : a.wy[i];
     p_.wz[i] = fixed ? 0.0 : a.wz[i];
-    if (!fixed) d_min = std::min(d_min, 2.0 * a.radius[i]);
+    if (s != io::kBed) d_min = std::min(d_min, 2.0 * a.radius[i]);
     for (int ax = 0; ax < 3; ++ax) {
       const double c = ax == 0 ? a.x[i] : (ax == 1 ? a.y[i] : a.z[i]);
       if (box_.periodic[ax] && !(c >= box_.lo[ax] && c < box_.hi[ax])) {
@@ -233,6 +243,20 @@ void Engine::rebuild() {
   ++rebuilds_;
 }
 
+void Engine::drain_fallen() {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (p_.fixed(i) || !(p_.z[i] < drain_z_)) continue;
+    p_.drained[i] = 1;
+    p_.inv_mass[i] = p_.inv_inertia[i] = 0.0;
+    for (auto *v :
+         {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz, &p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz})
+      (*v)[i] = 0.0;
+    ++drained_;
+  }
+  // Before this step's forces: the old list still pairs the drained particles.
+  rebuild_pending_ = true;
+}
+
 void Engine::set_storage_reordering(bool on) {
   reorder_ = on;
   if (!on) rebuild_pending_ = true;
@@ -242,6 +266,7 @@ void Engine::permute_storage(const std::vector<std::uint32_t> &order) {
   apply_order(p_.id, order);
   apply_order(p_.species, order);
   apply_order(p_.rank, order);
+  apply_order(p_.drained, order);
   for (auto *v : {&p_.radius, &p_.inv_radius, &p_.mass, &p_.inv_mass, &p_.inv_inertia, &p_.x,  &p_.y,
                   &p_.z,      &p_.vx,         &p_.vy,   &p_.vz,       &p_.wx,          &p_.wy, &p_.wz,
                   &p_.fx,     &p_.fy,         &p_.fz,   &p_.tx,       &p_.ty,          &p_.tz}) {
@@ -276,9 +301,10 @@ void Engine::step() {
   // Half kick, drift and the rebuild test in one pass (one fork/join fewer).
   // `if (parallel: ...)`: a bare `if` would also turn off the simd part below
   // the threshold (OpenMP 5), and small scenes would run the scalar loop.
-  double max_moved2 = 0.0;
+  double max_moved2 = 0.0, lowest_mobile = kInf;
   // clang-format off
-#pragma omp parallel for simd schedule(static) reduction(max : max_moved2) if (parallel : n >= kParallelMinimum)
+#pragma omp parallel for simd schedule(static) reduction(max : max_moved2) reduction(min : lowest_mobile) \
+    if (parallel : n >= kParallelMinimum)
   // clang-format on
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double a = h * im[i], b = h * ii[i];
@@ -297,7 +323,9 @@ void Engine::step() {
     const double dx = nearest_image(cx - x0[i], lx), dy = nearest_image(cy - y0[i], ly),
                  dz = nearest_image(cz - z0[i], lz);
     max_moved2 = std::max(max_moved2, dx * dx + dy * dy + dz * dz);
+    lowest_mobile = std::min(lowest_mobile, im[i] > 0.0 ? cz : kInf);
   }
+  if (lowest_mobile < drain_z_) drain_fallen();
   if (rebuild_pending_ || max_moved2 > limit) {
     rebuild();
     rebuild_pending_ = false;

@@ -89,6 +89,10 @@ class Engine {
   std::int64_t clock_origin_step() const { return step_origin_; }
   double time_step() const { return dt_; }
   double kinetic_energy() const;  // translational + rotational, mobile particles
+  // Particles that fell below the drain plane (bed bottom - bed.drain_depth):
+  // fixed where they crossed, in no contact; only possible without the backing wall.
+  std::size_t num_drained() const { return drained_; }
+  double drain_height() const { return drain_z_; }
   // Storage order (re-sorted at neighbour rebuilds); frame() is in the
   // initial frame's order.
   const Particles& particles() const { return p_; }
@@ -123,6 +127,8 @@ class Engine {
   void wall_contact(const PairLaw& law, std::size_t i, int axis, double sign, double gap, PairShear& shear,
                     std::size_t slot, double& fx, double& fy, double& fz, double& tx, double& ty, double& tz,
                     double& worst) const;
+  // Drains every mobile particle below drain_z_ and schedules a rebuild.
+  void drain_fallen();
   void check_overlap(double worst) const;
   void check_state();
   // `after` closes the message (what else the user may try).
@@ -147,6 +153,8 @@ class Engine {
   Vec3 gravity_ = Vec3::Zero();
   double skin_ = 0.0;
   bool backing_wall_ = true;
+  double drain_z_ = 0.0;
+  std::size_t drained_ = 0;
   bool side_walls_ = false;
   bool flowing_ = false;
   bool rolling_ = false;  // some particle pair has rolling friction

@@ -9,15 +9,15 @@ namespace powderflow::sim {
 namespace {
 
 // Per particle (bytes), from the arrays that scale with N:
-//   sim::Particles: id 8, species 4, radius, mass, inv_mass, inv_inertia 32,
-//     x v omega force torque 15 x 8 = 120                                   164
+//   sim::Particles: id 8, species 4, drained 1, radius, mass, inv_mass,
+//     inv_inertia 32, x v omega force torque 15 x 8 = 120                   165
 //   rebuild trigger positions (3 x 8), neighbour-list and incidence offsets
 //     (2 x 4), cell binning (8)                                              40
 //   wall and side-wall shear histories, 3 x (3 x 8)                           72
 //   io::Frame copies alive at once: the initial frame, an output frame and a
 //     checkpoint frame, 3 x 100                                              300
 //   H5MD writer: interleaved [N][3] buffers and deflate output, 4 x 24        96
-constexpr double kParticleBytes = 164 + 40 + 72 + 300 + 96;
+constexpr double kParticleBytes = 165 + 40 + 72 + 300 + 96;
 // Per neighbour pair: first/second 8, incidence 8, shear 24, touching flag 1,
 // pair force and torque 48, and the checkpoint's contact history 40; vectors
 // grown by doubling may hold up to twice that (counted once: at dense packing

@@ -126,6 +126,7 @@ NeighborList build_neighbor_list(const Particles& p, const io::Box& box, double 
   std::vector<std::uint32_t> small, large;
   double r_small = 0.0, r_large = 0.0;
   for (std::uint32_t i = 0; i < n; ++i) {
+    if (!p.drained.empty() && p.drained[i]) continue;
     if (p.radius[i] < threshold) {
       small.push_back(i);
       r_small = std::max(r_small, p.radius[i]);
@@ -168,6 +169,7 @@ NeighborList build_neighbor_list(const Particles& p, const io::Box& box, double 
 #pragma omp for schedule(dynamic, 64)
     for (std::size_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::uint32_t>(ii);
+      if (!p.drained.empty() && p.drained[i]) continue;
       const bool fixed_i = p.fixed(i);
       auto consider = [&](std::uint32_t j, bool need_greater) {
         if (j == i || (need_greater && j < i) || (fixed_i && p.fixed(j))) return;

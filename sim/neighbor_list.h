@@ -35,7 +35,8 @@ struct NeighborList {
 };
 
 // All pairs (i, j) with |x_i - x_j| < r_i + r_j + skin (minimum image on
-// periodic axes), except pairs of two fixed particles. Throws if the box is
+// periodic axes), except pairs of two fixed particles and pairs with a
+// drained particle (Particles::drained; an empty array means none). Throws if the box is
 // too small for the minimum image convention (cut-off >= half a box length).
 NeighborList build_neighbor_list(const Particles& p, const io::Box& box, double skin);
 

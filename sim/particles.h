@@ -30,6 +30,9 @@ struct Particles {
   std::vector<double> fx, fy, fz;  // total force of the last force evaluation
   std::vector<double> tx, ty, tz;  // total torque of the last force evaluation
   std::vector<std::uint32_t> rank;  // index in the initial frame: a permutation of 0..n-1
+  // 1: fell out of the chute (Engine, bed.drain_depth): fixed where it
+  // crossed, in no pair and no grid, still written in every frame.
+  std::vector<std::uint8_t> drained;
 
   std::size_t size() const { return id.size(); }
   bool fixed(std::size_t i) const { return inv_mass[i] == 0.0; }
@@ -40,6 +43,7 @@ struct Particles {
     for (std::size_t i = old; i < n; ++i) rank[i] = static_cast<std::uint32_t>(i);
     id.resize(n);
     species.resize(n);
+    drained.resize(n);
     for (auto* v : {&radius, &inv_radius, &mass, &inv_mass, &inv_inertia, &x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx,
                     &fy, &fz, &tx, &ty, &tz}) {
       v->resize(n);

@@ -19,6 +19,30 @@ double bed_top(const io::Frame& frame) {
   return n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
 }
 
+std::size_t drop_fallen(io::Frame& frame) {
+  auto& p = frame.particles;
+  double bottom = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.species[k] == io::kBed) bottom = std::min(bottom, p.z[k] - p.radius[k]);
+  }
+  if (!std::isfinite(bottom)) return 0;
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.species[k] != io::kBed && p.z[k] < bottom) continue;
+    if (kept != k) {
+      p.id[kept] = p.id[k];
+      p.species[kept] = p.species[k];
+      p.radius[kept] = p.radius[k];
+      p.mass[kept] = p.mass[k];
+      for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) (*v)[kept] = (*v)[k];
+    }
+    ++kept;
+  }
+  const std::size_t dropped = p.size() - kept;
+  p.resize(kept);
+  return dropped;
+}
+
 namespace {
 
 // Linear interpolation of `f` (NaN = no data) at height z between the nearest

@@ -46,6 +46,12 @@ struct FlowResult {
 // Top of the bed (mean z + r of bed particles); NaN without bed particles.
 double bed_top(const io::Frame& frame);
 
+// Removes the particles that fell out of the chute: mobile ones whose centre
+// lies below the bed's bottom (the lowest bed sphere's z - r), where only a
+// particle that passed through the bed's holes can be (the engine freezes
+// them a little lower, bed.drain_depth). Returns how many; none without a bed.
+std::size_t drop_fallen(io::Frame& frame);
+
 FlowResult compute_flow(const PackingProfile& packing, const VelocityProfile& velocity, double base,
                         double length_y, const FlowParams& params);
 

@@ -184,6 +184,48 @@ TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
   EXPECT_NEAR(at(s, {"flow", "flow_rate_bulk", "mean"}), q, 1e-12 * q);
 }
 
+// Lubricant that fell out of the chute (below the bed) is in no count: two
+// overlapping ones under the bed make no n_ll and no free lubricant.
+TEST(AnalyzeCommand, ParticlesBelowTheBedAreCountedAsFallenOnly) {
+  const auto dir = scratch("fallen");
+  io::Frame f = lattice_frame();
+  auto& p = f.particles;
+  const auto add = [&p](int species, double r, double x, double y, double z) {
+    const std::size_t k = p.size();
+    p.resize(k + 1);
+    p.id[k] = static_cast<std::int64_t>(k);
+    p.species[k] = species;
+    p.radius[k] = r;
+    p.mass[k] = 1.0;
+    p.x[k] = x;
+    p.y[k] = y;
+    p.z[k] = z;
+  };
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) add(io::kBed, 0.5, i + 0.5, j + 0.5, -0.5);
+  add(io::kLubricant, 0.05, 1.0, 1.0, -2.0);
+  add(io::kLubricant, 0.05, 1.05, 1.0, -2.0);
+  f.box.lo[2] = -3.0;
+  const auto path = dir / "run.h5";
+  {
+    io::H5mdWriter writer(path.string(), io::Scene{}, f, {});
+    for (int k = 0; k < 5; ++k) {
+      f.step = 1000 * k;
+      f.time = 0.01 * k;
+      writer.append(f);
+    }
+    writer.close();
+  }
+  const auto out = dir / "out";
+  ASSERT_EQ(analyze(path.string() + " --all --out " + out.string(), dir / "log"), 0)
+      << read_text(dir / "log");
+  const auto s = summary(out);
+  EXPECT_EQ(at(s, {"fallen", "mean"}), 2);
+  EXPECT_EQ(at(s, {"contacts", "n_ll", "mean"}), 0);
+  EXPECT_EQ(at(s, {"coverage", "free_lubricant", "mean"}), 0);
+  EXPECT_EQ(at(s, {"contacts", "n_pp", "mean"}), 128);
+}
+
 // A flow that speeds up over the window is not stationary: its halves differ
 // by many standard errors; the constant contact count gives z = 0.
 TEST(AnalyzeCommand, StationarityComparesTheWindowsHalves) {

@@ -30,6 +30,28 @@ FlowResult flow_of(const io::Frame& f, double width) {
                       f.box.length(1), {});
 }
 
+// Only mobile particles whose centre is below the bed's bottom (here z = 0)
+// fell out of the chute; one inside the bed layer or on its bottom has not.
+TEST(Flow, DropFallenRemovesOnlyWhatIsBelowTheBed) {
+  auto f = layered(1, [](int) { return 0.3; });
+  const std::size_t in_bed = testing::add_particle(f, io::kLubricant, 0.05, 1.0, 1.0, 0.2);
+  testing::add_particle(f, io::kLubricant, 0.05, 2.0, 1.0, -0.3);
+  const std::size_t on_bottom = testing::add_particle(f, io::kLubricant, 0.05, 2.0, 2.0, 0.0);
+  testing::add_particle(f, io::kBulk, 0.5, 2.0, 2.0, -5.0);
+  const io::Frame before = f;
+  EXPECT_EQ(drop_fallen(f), 2u);
+  ASSERT_EQ(f.particles.size(), before.particles.size() - 2);
+  EXPECT_EQ(f.particles.id[in_bed], before.particles.id[in_bed]) << "order kept";
+  EXPECT_EQ(f.particles.id.back(), before.particles.id[on_bottom]);
+  EXPECT_EQ(f.particles.z.back(), 0.0);
+  EXPECT_EQ(f.particles.species.back(), io::kLubricant);
+  EXPECT_EQ(drop_fallen(f), 0u);
+
+  auto no_bed = testing::empty_frame(4, 4, 4);
+  testing::add_particle(no_bed, io::kBulk, 0.5, 1.0, 1.0, -3.0);
+  EXPECT_EQ(drop_fallen(no_bed), 0u) << "no bed: nothing to fall out of";
+}
+
 TEST(Flow, PlugFlowRateSurfaceAndThickness) {
   const int m = 6;
   const auto f = layered(m, [](int) { return 0.7; });

@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include "sim/scene_builder.h"
 #include "tests/sim/seed_scene.h"
@@ -441,6 +443,173 @@ TEST(EngineVerification, AVersionOneCheckpointStillContinuesBitwise) {
   EXPECT_EQ(a.time(), b.time());
   cp.engine_state.replace(0, std::string("powderflow-engine-state 1").size(), "powderflow-engine-state 3");
   EXPECT_THROW(Engine::from_checkpoint(s, cp), std::runtime_error);
+}
+
+// A 3 x 3 bed without the backing wall and gravity straight down.
+io::Scene bare_bed_scene() {
+  io::Scene s = test::seed_scene();
+  s.length_x = s.length_y = 3.0;
+  s.inclination_deg = 0.0;
+  s.bed_backing_wall = false;
+  s.time_step = 1e-5;
+  return s;
+}
+
+// The 3 x 3 bed of bare_bed_scene() (centres at z = 0, ((i+1/2), (j+1/2)))
+// plus `extra` particles, appended in order.
+io::Frame bare_bed_with(const io::Frame& extra) {
+  io::Frame f;
+  f.box.lo = {0, 0, 0};
+  f.box.hi = {3, 3, 1};
+  auto& a = f.particles;
+  const std::size_t n = 9;
+  a.resize(n + extra.particles.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    a.species[k] = io::kBed;
+    a.radius[k] = 0.5;
+    a.mass[k] = 1.0;
+    a.x[k] = 0.5 + static_cast<double>(k % 3);
+    a.y[k] = 0.5 + static_cast<double>(k / 3);
+    a.z[k] = a.vx[k] = a.vy[k] = a.vz[k] = a.wx[k] = a.wy[k] = a.wz[k] = 0.0;
+  }
+  const auto& b = extra.particles;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    a.species[n + k] = b.species[k];
+    a.radius[n + k] = b.radius[k];
+    a.mass[n + k] = b.mass[k];
+    for (auto field : {&io::ParticleArrays::x, &io::ParticleArrays::y, &io::ParticleArrays::z,
+                       &io::ParticleArrays::vx, &io::ParticleArrays::vy, &io::ParticleArrays::vz,
+                       &io::ParticleArrays::wx, &io::ParticleArrays::wy, &io::ParticleArrays::wz}) {
+      (a.*field)[n + k] = (b.*field)[k];
+    }
+  }
+  for (std::size_t k = 0; k < a.size(); ++k) a.id[k] = static_cast<std::int64_t>(k);
+  return f;
+}
+
+io::Frame lubricant_at(std::vector<std::array<double, 4>> xyz_vz) {
+  io::Frame f;
+  f.particles.resize(xyz_vz.size());
+  auto& a = f.particles;
+  for (std::size_t k = 0; k < xyz_vz.size(); ++k) {
+    a.species[k] = io::kLubricant;
+    a.radius[k] = 0.05;
+    a.mass[k] = 1e-3 / 2.4;
+    a.x[k] = xyz_vz[k][0];
+    a.y[k] = xyz_vz[k][1];
+    a.z[k] = xyz_vz[k][2];
+    a.vz[k] = xyz_vz[k][3];
+    a.vx[k] = a.vy[k] = a.wx[k] = a.wy[k] = a.wz[k] = 0.0;
+  }
+  return f;
+}
+
+// Two lubricant spheres fall through the same hole of the bed (centre (1, 1),
+// radius 0.207), the faster one below: it crosses the drain plane first and
+// is frozen there; the other falls through the spot where it froze (0.02
+// apart, so a contact would push it sideways) and is frozen in turn. Until then both
+// fall freely: z = z0 + v0 t - g t^2 / 2.
+TEST(EngineDrain, ParticlesFallingOutOfTheChuteLeaveTheRunWhereTheyCross) {
+  omp_set_num_threads(1);
+  const io::Scene s = bare_bed_scene();
+  Engine e(s, bare_bed_with(lubricant_at({{1.0, 1.0, 0.2, 0.0}, {1.02, 1.0, -0.2, -2.0}})));
+  const std::size_t slow = 9, fast = 10;  // after the 9 bed spheres
+  const double plane = -0.5 - s.bed_drain_depth;
+  EXPECT_DOUBLE_EQ(e.drain_height(), plane);
+  const double dt = s.time_step;
+  const double t_fast = -2.0 + std::sqrt(4.0 + 2.0 * 1.3);  // -0.2 - 2 t - t^2/2 = -1.5
+  const double t_slow = std::sqrt(2.0 * 1.7);               // 0.2 - t^2/2 = -1.5
+  const auto state = [&e](std::size_t k) {
+    const io::Frame f = e.frame();
+    return std::array<double, 3>{f.particles.x[k], f.particles.z[k], f.particles.vz[k]};
+  };
+  while (e.time() < t_fast - 2 * dt) e.step();
+  EXPECT_EQ(e.num_drained(), 0u);
+  EXPECT_NEAR(state(fast)[1], -0.2 - 2.0 * e.time() - 0.5 * e.time() * e.time(), 1e-6);
+  while (e.time() < t_fast + 2 * dt) e.step();
+  ASSERT_EQ(e.num_drained(), 1u);
+  const auto frozen = state(fast);
+  EXPECT_EQ(frozen[2], 0.0) << "frozen";
+  EXPECT_LT(frozen[1], plane);
+  EXPECT_GT(frozen[1], plane - 3.0 * (2.0 + t_fast) * dt) << "where it crossed";
+
+  // A checkpoint taken now continues bitwise, the drained particle included.
+  const io::Checkpoint cp = e.checkpoint();
+  while (e.time() < t_slow + 2 * dt) e.step();
+  EXPECT_EQ(e.num_drained(), 2u);
+  EXPECT_EQ(state(fast), frozen) << "stays where it froze";
+  const auto slow_end = state(slow);
+  EXPECT_EQ(slow_end[0], 1.0) << "fell through the frozen one without touching it";
+  EXPECT_LT(slow_end[1], plane);
+  EXPECT_GT(slow_end[1], plane - 3.0 * t_slow * dt);
+  EXPECT_EQ(slow_end[2], 0.0);
+  for (std::size_t q = 0; q < e.neighbors().num_pairs(); ++q) {
+    for (const std::uint32_t i : {e.neighbors().first[q], e.neighbors().second[q]}) {
+      EXPECT_EQ(e.particles().drained[i], 0) << "a drained particle in the pair list";
+    }
+  }
+  Engine b = Engine::from_checkpoint(s, cp);
+  EXPECT_EQ(b.num_drained(), 1u);
+  while (b.step_count() < e.step_count()) b.step();
+  expect_same_state(e.frame(), b.frame());
+  EXPECT_EQ(b.num_drained(), 2u);
+}
+
+// Draining only removes what has left the chute: everything still above the
+// drain plane moves exactly (bit for bit) as in a run where nothing drains.
+// A tiny lubricated fill on the bare bed, plus lubricant shot down through
+// four holes.
+TEST(EngineDrain, DrainingChangesNothingAboveTheBed) {
+  omp_set_num_threads(1);
+  io::Scene s = tiny_chute();
+  s.bed_backing_wall = false;
+  s.bed_drain_depth = 0.0;
+  io::Frame start = build_chute(s);
+  {
+    const io::Frame shot = lubricant_at(
+        {{1.0, 1.0, 0.0, -20.0}, {2.0, 1.0, 0.0, -20.0}, {1.0, 2.0, 0.0, -25.0}, {2.0, 2.0, 0.0, -30.0}});
+    const std::size_t n = start.particles.size();
+    start.particles.resize(n + shot.particles.size());
+    for (std::size_t k = 0; k < shot.particles.size(); ++k) {
+      auto& a = start.particles;
+      a.id[n + k] = static_cast<std::int64_t>(n + k);
+      a.species[n + k] = io::kLubricant;
+      a.radius[n + k] = shot.particles.radius[k];
+      a.mass[n + k] = shot.particles.mass[k];
+      a.x[n + k] = shot.particles.x[k];
+      a.y[n + k] = shot.particles.y[k];
+      a.z[n + k] = 0.0;
+      a.vz[n + k] = shot.particles.vz[k];
+      a.vx[n + k] = a.vy[n + k] = a.wx[n + k] = a.wy[n + k] = a.wz[n + k] = 0.0;
+    }
+  }
+  io::Scene never = s;
+  never.bed_drain_depth = 1e6;
+  Engine draining(s, start), falling(never, start);
+  draining.start_flow();
+  falling.start_flow();
+  for (int k = 0; k < 4000; ++k) {  // 0.04 tau: the shots pass z = -0.5 by 0.025 tau
+    draining.step();
+    falling.step();
+  }
+  EXPECT_GE(draining.num_drained(), 4u);
+  EXPECT_EQ(falling.num_drained(), 0u);
+  const io::Frame a = draining.frame(), b = falling.frame();
+  std::size_t compared = 0;
+  for (std::size_t k = 0; k < a.particles.size(); ++k) {
+    if (a.particles.z[k] < draining.drain_height()) {
+      EXPECT_EQ(a.particles.vz[k], 0.0);
+      EXPECT_LT(b.particles.z[k], a.particles.z[k]) << "in the other run it keeps falling";
+      continue;
+    }
+    ++compared;
+    for (auto field : {&io::ParticleArrays::x, &io::ParticleArrays::y, &io::ParticleArrays::z,
+                       &io::ParticleArrays::vx, &io::ParticleArrays::vy, &io::ParticleArrays::vz,
+                       &io::ParticleArrays::wx, &io::ParticleArrays::wy, &io::ParticleArrays::wz}) {
+      ASSERT_EQ((a.particles.*field)[k], (b.particles.*field)[k]) << "particle " << k;
+    }
+  }
+  EXPECT_GT(compared, 400u);
 }
 
 // Bulk only, 4 x 4 box, 40 spheres: after filling, the layer accelerates
