@@ -435,7 +435,7 @@ TEST_F(TinySweep, CasesSideBySideGiveTheSameAnalyses) {
   const std::string log = read_text(out / "sweep.log");
   const auto first_analysed = log.find(": analysed");
   ASSERT_NE(first_analysed, std::string::npos) << log;
-  for (const std::string c : {kCase0, std::string("case_lubricant.number_ratio=10"), kCase100}) {
+  for (const std::string& c : {kCase0, std::string("case_lubricant.number_ratio=10"), kCase100}) {
     EXPECT_LT(log.find(c + ": running"), first_analysed) << c << " did not start alongside the others:\n"
                                                          << log;
     const io::Json a = summary_of(out / c), b = summary_of(TinySweep::out() / c);
