@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -41,21 +42,37 @@ void check_expressible(const Scene& scene) {
 
 }  // namespace
 
-std::string liggghts_data_text(const Frame& frame) {
+std::optional<double> liggghts_drain_floor(const Scene& scene, const Frame& frame) {
+  if (scene.bed_backing_wall) return std::nullopt;
   const auto& p = frame.particles;
-  std::ostringstream out;
-  double z_lo = frame.box.lo[2], z_hi = frame.box.hi[2];
+  double bottom = INFINITY;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    z_lo = std::min(z_lo, p.z[i] - p.radius[i]);
+    if (p.species[i] == kBed) bottom = std::min(bottom, p.z[i] - p.radius[i]);
+  }
+  if (!std::isfinite(bottom)) return std::nullopt;
+  return bottom - scene.bed_drain_depth;
+}
+
+std::string liggghts_data_text(const Frame& frame, std::optional<double> floor) {
+  const auto& p = frame.particles;
+  const auto kept = [&](std::size_t i) { return !floor || p.species[i] == kBed || !(p.z[i] < *floor); };
+  std::ostringstream out;
+  double z_lo = floor ? *floor : frame.box.lo[2], z_hi = frame.box.hi[2];
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!kept(i)) continue;
+    ++count;
+    if (!floor) z_lo = std::min(z_lo, p.z[i] - p.radius[i]);
     z_hi = std::max(z_hi, p.z[i] + p.radius[i]);
   }
   out << "LIGGGHTS data file written by powderflow (types: 1 bulk, 2 lubricant, 3 bed; atom ID = id + 1)\n\n"
-      << p.size() << " atoms\n"
+      << count << " atoms\n"
       << kNumSpecies << " atom types\n\n"
       << num(frame.box.lo[0]) << " " << num(frame.box.hi[0]) << " xlo xhi\n"
       << num(frame.box.lo[1]) << " " << num(frame.box.hi[1]) << " ylo yhi\n"
       << num(z_lo) << " " << num(z_hi) << " zlo zhi\n\nAtoms\n\n";
   for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!kept(i)) continue;
     const double d = 2 * p.radius[i];
     const double density = p.mass[i] / (M_PI / 6 * d * d * d);
     out << p.id[i] + kLiggghtsIdOffset << " " << p.species[i] + 1 << " " << num(d) << " " << num(density) << " " << num(p.x[i]) << " "
@@ -63,6 +80,7 @@ std::string liggghts_data_text(const Frame& frame) {
   }
   out << "\nVelocities\n\n";
   for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!kept(i)) continue;
     out << p.id[i] + kLiggghtsIdOffset << " " << num(p.vx[i]) << " " << num(p.vy[i]) << " " << num(p.vz[i]) << " " << num(p.wx[i]) << " "
         << num(p.wy[i]) << " " << num(p.wz[i]) << "\n";
   }
@@ -83,6 +101,7 @@ std::string liggghts_input_text(const Scene& scene, const Frame& initial, const 
   // rolling_friction cdt only when a pair has it: the paper's decks stay as they were.
   const bool rolling = has_rolling_friction(scene);
   const char* rolling_model = rolling ? " rolling_friction cdt" : "";
+  const bool drain = liggghts_drain_floor(scene, initial).has_value();
 
   std::ostringstream in;
   in << "# LIGGGHTS 3.8 input written by powderflow from scene '" << scene.name << "' (" << scene.source
@@ -92,7 +111,12 @@ std::string liggghts_input_text(const Scene& scene, const Frame& initial, const 
      << "# Mapping (docs/liggghts.md): one Young's modulus and Poisson ratio for every type;\n"
      << "# restitution, friction, SJKR cohesion energy density (and CDT rolling friction) per type pair;\n"
      << "# types 1 bulk, 2 lubricant, 3 bed.\n\n"
-     << "atom_style granular\natom_modify map array\nboundary p p m\nnewton off\n"
+     << "atom_style granular\natom_modify map array\n"
+     << (drain ? "# Open below the bed (bed.backing_wall = false): what falls out of the chute is\n"
+                 "# lost at the fixed floor z = bed bottom - bed.drain_depth, as powderflow drains it.\n"
+                 "boundary p p fm\n"
+               : "boundary p p m\n")
+     << "newton off\n"
      << "communicate single vel yes\nunits lj\nprocessors * 1 1\n\n"
      << "read_data " << options.data_file << "\n\n"
      << "neighbor " << num(skin) << " bin\nneigh_modify delay 0\n\n"
@@ -169,7 +193,7 @@ void write_liggghts_deck(const Scene& scene, const Frame& initial, const std::st
     }
     fs::rename(tmp, p);  // never leave a half-written deck under the final name
   };
-  write(data_path, liggghts_data_text(initial));
+  write(data_path, liggghts_data_text(initial, liggghts_drain_floor(scene, initial)));
   write(input_path, input);
 }
 

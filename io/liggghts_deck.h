@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "io/frame.h"
@@ -34,9 +35,16 @@ struct LiggghtsDeckOptions {
 void write_liggghts_deck(const Scene& scene, const Frame& initial, const std::string& input_path,
                          const LiggghtsDeckOptions& options, bool overwrite);
 
+// The fixed floor of a deck without the backing wall: the bed's bottom minus
+// bed.drain_depth, where LIGGGHTS loses what falls out of the chute (boundary
+// p p fm) as our engine drains it. nullopt with the backing wall or no bed.
+std::optional<double> liggghts_drain_floor(const Scene& scene, const Frame& frame);
+
 // The LIGGGHTS data file (atom_style granular) of a frame: types are species
-// codes + 1, with diameters, densities, positions and velocities in full precision.
-std::string liggghts_data_text(const Frame& frame);
+// codes + 1, with diameters, densities, positions and velocities in full
+// precision. With a floor, the box starts there and the particles below it
+// (drained before the frame) are left out.
+std::string liggghts_data_text(const Frame& frame, std::optional<double> floor = std::nullopt);
 
 // The input deck alone (no file access).
 std::string liggghts_input_text(const Scene& scene, const Frame& initial, const LiggghtsDeckOptions& options);

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace io = powderflow::io;
 namespace fs = std::filesystem;
@@ -223,6 +225,64 @@ TEST(LiggghtsDeckRolling, MeshedSpinningPairSlowsAtTheCdtRate) {
   const double expected = w0 - rate * static_cast<double>(opt.run_steps) * scene.time_step;
   EXPECT_NEAR(w1, expected, 1e-3 * w0);
   EXPECT_NEAR(w2, -expected, 1e-3 * w0);
+}
+
+// Without the backing wall the deck's floor is fixed at the bed's bottom
+// minus bed.drain_depth (boundary p p fm): a lubricant sphere shot down
+// through a hole of the bed is lost there, as our engine drains it, and one
+// already below the floor (drained before the frame) is not exported.
+TEST(LiggghtsDeckDrain, WhatFallsOutOfTheChuteIsLostAtTheFloor) {
+  if (!have_liggghts())
+    GTEST_SKIP() << "liggghts not installed (apt-get install --no-install-recommends liggghts)";
+  const io::Scene scene =
+      io::read_scene(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/seed_nr0.ini",
+                     {"bed.backing_wall=false", "box.inclination=0", "run.time_step=1e-5"});
+  io::Frame f = head_on(io::kBulk, 0.5, 1, 0);  // ids 0, 1 apart at z = 5; id 2 at rest
+  auto& p = f.particles;
+  const auto add = [&p](int species, double r, double x, double y, double z, double vz) {
+    const std::size_t k = p.size();
+    p.resize(k + 1);
+    p.id[k] = static_cast<std::int64_t>(k);
+    p.species[k] = species;
+    p.radius[k] = r;
+    p.mass[k] = species == io::kLubricant ? 1e-3 / 2.4 : 1.0;
+    p.x[k] = x;
+    p.y[k] = y;
+    p.z[k] = z;
+    p.vx[k] = p.vy[k] = p.wx[k] = p.wy[k] = p.wz[k] = 0;
+    p.vz[k] = vz;
+  };
+  p.z[2] = 5;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) add(io::kBed, 0.5, i + 0.5, j + 0.5, 0.0, 0.0);
+  add(io::kLubricant, 0.05, 1.0, 1.0, 0.0, -20.0);  // reaches the floor at ~0.074 tau
+  add(io::kLubricant, 0.05, 2.0, 2.0, -3.0, 0.0);   // below the floor already
+  const std::size_t n = p.size();
+
+  ASSERT_EQ(io::liggghts_drain_floor(scene, f), -1.5);
+  EXPECT_FALSE(io::liggghts_drain_floor(
+      io::read_scene(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/seed_nr0.ini"), f))
+      << "the backing wall keeps everything in: no floor";
+  EXPECT_NE(io::liggghts_input_text(scene, f, {}).find("boundary p p fm"), std::string::npos);
+  const std::string data = io::liggghts_data_text(f, io::liggghts_drain_floor(scene, f));
+  EXPECT_NE(data.find(std::to_string(n - 1) + " atoms"), std::string::npos);
+  EXPECT_NE(data.find("-1.5 "), std::string::npos) << "the box starts at the floor";
+
+  io::LiggghtsDeckOptions opt;
+  opt.run_steps = 10000;  // 0.1 tau
+  opt.dump_every = 5000;
+  const fs::path dir = run_deck(scene, f, opt, "drain", "");
+  if (dir.empty()) return;
+  std::ifstream in(dir / "dump.scene");
+  std::vector<long> counts;
+  for (std::string line; std::getline(in, line);) {
+    if (line == "ITEM: NUMBER OF ATOMS" && std::getline(in, line)) counts.push_back(std::stol(line));
+  }
+  ASSERT_EQ(counts.size(), 3u) << "frames at steps 0, 5000, 10000";
+  EXPECT_EQ(counts[0], static_cast<long>(n - 1));
+  EXPECT_EQ(counts[1], static_cast<long>(n - 1)) << "at 0.05 tau it is still above the floor (z = -1.0)";
+  EXPECT_EQ(counts[2], static_cast<long>(n - 2)) << "lost at the floor";
+  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Pairs, LiggghtsDeck,
