@@ -455,25 +455,14 @@ io::Scene bare_bed_scene() {
   return s;
 }
 
-// The 3 x 3 bed of bare_bed_scene() (centres at z = 0, ((i+1/2), (j+1/2)))
-// plus `extra` particles, appended in order.
-io::Frame bare_bed_with(const io::Frame& extra) {
-  io::Frame f;
-  f.box.lo = {0, 0, 0};
-  f.box.hi = {3, 3, 1};
+// Appends the particles of `extra` to `f`, numbering them on from f's last id.
+void append_particles(io::Frame& f, const io::Frame& extra) {
   auto& a = f.particles;
-  const std::size_t n = 9;
-  a.resize(n + extra.particles.size());
-  for (std::size_t k = 0; k < n; ++k) {
-    a.species[k] = io::kBed;
-    a.radius[k] = 0.5;
-    a.mass[k] = 1.0;
-    a.x[k] = 0.5 + static_cast<double>(k % 3);
-    a.y[k] = 0.5 + static_cast<double>(k / 3);
-    a.z[k] = a.vx[k] = a.vy[k] = a.vz[k] = a.wx[k] = a.wy[k] = a.wz[k] = 0.0;
-  }
   const auto& b = extra.particles;
+  const std::size_t n = a.size();
+  a.resize(n + b.size());
   for (std::size_t k = 0; k < b.size(); ++k) {
+    a.id[n + k] = static_cast<std::int64_t>(n + k);
     a.species[n + k] = b.species[k];
     a.radius[n + k] = b.radius[k];
     a.mass[n + k] = b.mass[k];
@@ -483,7 +472,26 @@ io::Frame bare_bed_with(const io::Frame& extra) {
       (a.*field)[n + k] = (b.*field)[k];
     }
   }
-  for (std::size_t k = 0; k < a.size(); ++k) a.id[k] = static_cast<std::int64_t>(k);
+}
+
+// The 3 x 3 bed of bare_bed_scene() (centres at z = 0, ((i+1/2), (j+1/2)))
+// plus `extra` particles, appended in order.
+io::Frame bare_bed_with(const io::Frame& extra) {
+  io::Frame f;
+  f.box.lo = {0, 0, 0};
+  f.box.hi = {3, 3, 1};
+  auto& a = f.particles;
+  a.resize(9);
+  for (std::size_t k = 0; k < 9; ++k) {
+    a.id[k] = static_cast<std::int64_t>(k);
+    a.species[k] = io::kBed;
+    a.radius[k] = 0.5;
+    a.mass[k] = 1.0;
+    a.x[k] = 0.5 + static_cast<double>(k % 3);
+    a.y[k] = 0.5 + static_cast<double>(k / 3);
+    a.z[k] = a.vx[k] = a.vy[k] = a.vz[k] = a.wx[k] = a.wy[k] = a.wz[k] = 0.0;
+  }
+  append_particles(f, extra);
   return f;
 }
 
@@ -565,24 +573,10 @@ TEST(EngineDrain, DrainingChangesNothingAboveTheBed) {
   s.bed_backing_wall = false;
   s.bed_drain_depth = 0.0;
   io::Frame start = build_chute(s);
-  {
-    const io::Frame shot = lubricant_at(
-        {{1.0, 1.0, 0.0, -20.0}, {2.0, 1.0, 0.0, -20.0}, {1.0, 2.0, 0.0, -25.0}, {2.0, 2.0, 0.0, -30.0}});
-    const std::size_t n = start.particles.size();
-    start.particles.resize(n + shot.particles.size());
-    for (std::size_t k = 0; k < shot.particles.size(); ++k) {
-      auto& a = start.particles;
-      a.id[n + k] = static_cast<std::int64_t>(n + k);
-      a.species[n + k] = io::kLubricant;
-      a.radius[n + k] = shot.particles.radius[k];
-      a.mass[n + k] = shot.particles.mass[k];
-      a.x[n + k] = shot.particles.x[k];
-      a.y[n + k] = shot.particles.y[k];
-      a.z[n + k] = 0.0;
-      a.vz[n + k] = shot.particles.vz[k];
-      a.vx[n + k] = a.vy[n + k] = a.wx[n + k] = a.wy[n + k] = a.wz[n + k] = 0.0;
-    }
-  }
+  append_particles(
+      start,
+      lubricant_at(
+          {{1.0, 1.0, 0.0, -20.0}, {2.0, 1.0, 0.0, -20.0}, {1.0, 2.0, 0.0, -25.0}, {2.0, 2.0, 0.0, -30.0}}));
   io::Scene never = s;
   never.bed_drain_depth = 1e6;
   Engine draining(s, start), falling(never, start);
