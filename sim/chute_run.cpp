@@ -135,8 +135,10 @@ void flow(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, const 
     if (engine.steady_state_just_detected()) writer.set_steady_state_time(*engine.steady_state_time());
     const std::int64_t s = engine.step_count();
     done = s >= total || window_complete(engine, scene);
-    if ((s - engine.clock_origin_step()) % out_every == 0 || done)
-      write_output(engine, writer, scene, done, summary);
+    const bool on_grid = (s - engine.clock_origin_step()) % out_every == 0;
+    // A stop waits for the next frame: frames stay on the output grid.
+    if (on_grid && !done && options.stop && options.stop->load()) done = summary.stopped = true;
+    if (on_grid || done) write_output(engine, writer, scene, done, summary);
     if (options.progress && s % kProgressEvery == 0) {
       options.progress(progress_of(engine, false, total, mobile));
     }
@@ -208,6 +210,10 @@ RunSummary run_chute(const io::Scene& scene, const RunOptions& options) {
     const auto t0 = Clock::now();
     engine.set_side_walls(true);
     for (std::int64_t k = 0; k < settle; ++k) {
+      if (options.stop && options.stop->load()) {
+        summary.stopped = true;  // nothing to keep before the flow starts
+        return;
+      }
       engine.step();
       ++summary.settle_steps;
       if (options.progress && engine.step_count() % kProgressEvery == 0) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -36,6 +37,10 @@ struct RunOptions {
   std::function<void(const RunProgress&)> progress;
   // Start-up report lines (time steps, equilibrium overlaps, filling).
   std::function<void(const std::string&)> info;
+  // Set asynchronously (a signal handler) to stop early: the flow runs on to
+  // its next output frame, writes it with a checkpoint and returns
+  // (RunSummary::stopped); while filling, the run returns at once.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct RunSummary {
@@ -49,6 +54,7 @@ struct RunSummary {
   std::size_t drained = 0;  // particles fallen out of the chute by the end (Engine::num_drained)
   std::optional<double> steady_state_time;  // tau of flow
   double final_time = 0.0;
+  bool stopped = false;  // by RunOptions::stop, before the run's end
 };
 
 // A new run from a scene. Throws sim::StabilityError (the trajectory written

@@ -5,10 +5,15 @@
 
 #include <gtest/gtest.h>
 #include <omp.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <string>
 
 #include "io/h5md_reader.h"
 #include "sim/engine.h"
@@ -252,6 +257,84 @@ TEST(ChuteRun, CommandLineRunAndRestart) {
                     .c_str()),
             0);
   expect_same_frames(whole, part);
+  fs::remove_all(dir);
+}
+
+// A stop request (RunOptions::stop, set by the signal handler of `powderflow
+// run`) ends the flow at the next output frame with a checkpoint there, so
+// the run continues from it to the uninterrupted trajectory. flush_every = 10:
+// only the stop's own checkpoint lies within these three frames.
+TEST(ChuteRun, AStopRequestEndsAtTheNextFrameWithACheckpoint) {
+  omp_set_num_threads(1);
+  const fs::path dir = temp_dir();
+  io::Scene scene = tiny_run_scene();
+  scene.flush_every = 10;
+  const std::string whole = (dir / "whole.h5").string(), stopped = (dir / "stopped.h5").string();
+  run_for(scene, scene.duration, whole);
+  std::atomic<bool> stop{false};
+  RunOptions options;
+  options.output = stopped;
+  options.overwrite = true;
+  options.stop = &stop;
+  options.progress = [&stop](const RunProgress& p) {
+    if (!p.settling && p.step == 100) stop = true;  // just after the frame at t = 0.001
+  };
+  const RunSummary first = run_chute(scene, options);
+  EXPECT_TRUE(first.stopped);
+  EXPECT_NEAR(first.final_time, 0.002, 1e-12) << "on to the next frame, no further";
+  EXPECT_EQ(first.frames_in_file, 3u);
+  const RunSummary rest = continue_chute(stopped, {});
+  EXPECT_FALSE(rest.stopped);
+  EXPECT_EQ(rest.flow_steps, 200) << "from the stop's checkpoint";
+  expect_same_frames(whole, stopped);
+
+  // Asked before the flow starts, the run returns at once without a frame.
+  RunOptions early = options;
+  early.progress = nullptr;
+  const RunSummary none = run_chute(scene, early);
+  EXPECT_TRUE(none.stopped);
+  EXPECT_EQ(none.frames_in_file, 0u);
+  EXPECT_EQ(none.settle_steps, 0);
+  fs::remove_all(dir);
+}
+
+// SIGTERM to `powderflow run`: it stops at its next frame, exits 128 + 15,
+// and the file continues with --restart (its last frame is its checkpoint).
+TEST(ChuteRun, SigtermStopsTheCommandAtAFrameItCanContinueFrom) {
+  const fs::path dir = temp_dir();
+  const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+  const fs::path out = dir / "term.h5", log = dir / "term.log", status = dir / "term.status";
+  const std::string run = std::string(POWDERFLOW_BINARY) + " run " + demo + " -o " + out.string() +
+                          " --force --set fill.settle_time=0 --set run.output_interval=0.001"
+                          " --set run.flush_every=1000 --set run.duration=100";
+  // A background shell starts the run, records its pid, and its exit status once it ends.
+  const fs::path pid = dir / "pid";
+  ASSERT_EQ(std::system(("(" + run + " 2> " + log.string() + " & echo $! > " + pid.string() +
+                         "; wait $!; echo $? > " + status.string() + ") &")
+                            .c_str()),
+            0);
+  const auto read = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+  };
+  // Signal once the start-up report ends (the handler stands by then; with no
+  // settling the flow starts at once, and its first frame is written).
+  for (int k = 0; k < 1200 && read(log).find("neighbour list") == std::string::npos; ++k) ::usleep(50000);
+  ASSERT_NE(read(log).find("neighbour list"), std::string::npos) << read(log);
+  ASSERT_EQ(std::system(("kill -TERM $(cat " + pid.string() + ")").c_str()), 0);
+  for (int k = 0; k < 1200 && read(status).empty(); ++k) ::usleep(50000);
+  EXPECT_EQ(std::atoi(read(status).c_str()), 128 + SIGTERM) << read(log);
+  EXPECT_NE(read(log).find("stopped by signal 15"), std::string::npos) << read(log);
+  {
+    const io::H5mdReader reader(out.string());
+    ASSERT_GT(reader.num_frames(), 0u);
+    EXPECT_EQ(reader.read_checkpoint().frame.step, reader.steps().back()) << "a checkpoint at the last frame";
+  }
+  EXPECT_EQ(std::system((std::string(POWDERFLOW_BINARY) + " run --restart " + out.string() +
+                         " --quiet --set run.duration=0.0001 > /dev/null 2>&1")
+                            .c_str()),
+            0)
+      << "continues (here: nothing left to run at the shorter duration)";
   fs::remove_all(dir);
 }
 
