@@ -140,7 +140,7 @@ void on_stop_signal(int signo) {
   g_stop.store(true);
   std::signal(signo, SIG_DFL);
   static const char msg[] =
-      "\npowderflow run: stopping at the next frame (checkpoint written); signal again to kill now\n";
+      "\npowderflow run: stopping at the next frame, with a checkpoint; signal again to kill now\n";
   [[maybe_unused]] const auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
 }
 
