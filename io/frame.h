@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,16 @@ struct Box {
   std::array<bool, 3> periodic{true, true, false};
   double length(int axis) const { return hi[axis] - lo[axis]; }
 };
+
+// The lowest point of the bed (min z - r over bed particles); nullopt
+// without a bed. Below it is out of the chute (engine drain, analysis, export).
+inline std::optional<double> bed_bottom(const ParticleArrays& p) {
+  std::optional<double> bottom;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.species[i] == kBed && (!bottom || p.z[i] - p.radius[i] < *bottom)) bottom = p.z[i] - p.radius[i];
+  }
+  return bottom;
+}
 
 struct Frame {
   std::int64_t step = 0;

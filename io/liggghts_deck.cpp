@@ -44,13 +44,9 @@ void check_expressible(const Scene& scene) {
 
 std::optional<double> liggghts_drain_floor(const Scene& scene, const Frame& frame) {
   if (scene.bed_backing_wall) return std::nullopt;
-  const auto& p = frame.particles;
-  double bottom = INFINITY;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.species[i] == kBed) bottom = std::min(bottom, p.z[i] - p.radius[i]);
-  }
-  if (!std::isfinite(bottom)) return std::nullopt;
-  return bottom - scene.bed_drain_depth;
+  const std::optional<double> bottom = bed_bottom(frame.particles);
+  if (!bottom) return std::nullopt;
+  return *bottom - scene.bed_drain_depth;
 }
 
 std::string liggghts_data_text(const Frame& frame, std::optional<double> floor) {

@@ -77,12 +77,9 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
 
   const io::ParticleArrays &a = initial.particles;
   const std::size_t n = a.size();
-  double bed_bottom = kInf;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (a.species[i] == io::kBed) bed_bottom = std::min(bed_bottom, a.z[i] - a.radius[i]);
-  }
   // Without a bed there is nothing to fall out of: no drain plane.
-  drain_z_ = std::isfinite(bed_bottom) ? bed_bottom - scene.bed_drain_depth : -kInf;
+  const std::optional<double> bed_bottom = io::bed_bottom(a);
+  drain_z_ = bed_bottom ? *bed_bottom - scene.bed_drain_depth : -kInf;
   p_.resize(n);
   std::array<bool, io::kNumSpecies> present{};
   double d_min = kInf;

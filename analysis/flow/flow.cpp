@@ -21,14 +21,11 @@ double bed_top(const io::Frame& frame) {
 
 std::size_t drop_fallen(io::Frame& frame) {
   auto& p = frame.particles;
-  double bottom = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    if (p.species[k] == io::kBed) bottom = std::min(bottom, p.z[k] - p.radius[k]);
-  }
-  if (!std::isfinite(bottom)) return 0;
+  const std::optional<double> bottom = io::bed_bottom(p);
+  if (!bottom) return 0;
   std::size_t kept = 0;
   for (std::size_t k = 0; k < p.size(); ++k) {
-    if (p.species[k] != io::kBed && p.z[k] < bottom) continue;
+    if (p.species[k] != io::kBed && p.z[k] < *bottom) continue;
     if (kept != k) {
       p.id[kept] = p.id[k];
       p.species[kept] = p.species[k];
