@@ -237,7 +237,7 @@ std::string halves_text(const io::Json& summary, const char* key) {
 struct Point {
   const CaseResult* r = nullptr;
   double x = 0;
-  Estimate q, ratio, thickness, n_pp, n_pl, n_ll, coverage, coated, free_lubricant;
+  Estimate q, ratio, thickness, n_pp, n_pl, n_ll, coverage, coated, free_lubricant, fallen;
 };
 
 std::vector<Point> points_of(const std::vector<CaseResult>& results, std::optional<std::size_t> base) {
@@ -254,6 +254,7 @@ std::vector<Point> points_of(const std::vector<CaseResult>& results, std::option
     p.coverage = estimate(r.summary, {"coverage", "mean"});
     p.coated = estimate(r.summary, {"coverage", "fraction_above_0.9"});
     p.free_lubricant = estimate(r.summary, {"coverage", "free_lubricant"});
+    p.fallen = estimate(r.summary, {"fallen"});
     pts.push_back(p);
   }
   if (base) {
@@ -651,7 +652,11 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
   // Coverage.
   heading("## Coating coverage of bulk particles");
   {
+    // Only a bed without its backing wall loses particles (bed.drain_depth).
+    const bool any_fallen =
+        std::any_of(pts.begin(), pts.end(), [](const Point& p) { return p.fallen.mean > 0; });
     Table t{{x_name, "mean coverage", "fully coated (> 90 %)", "free lubricant", "geometric bound"}, {}};
+    if (any_fallen) t.header.push_back("fallen out of the chute");
     for (const auto& p : pts) {
       const io::Scene& s = p.r->c->scene;
       const double r_l = 0.5 * s.lubricant.diameter, r_b = 0.5 * s.bulk.diameter;
@@ -659,8 +664,15 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
       const double cap = 0.5 * (1 - std::cos(std::asin(r_l / (r_b + r_l))));
       t.rows.push_back({p.r->c->value_text, fmt(p.coverage), fmt(p.coated), fmt(p.free_lubricant),
                         fmt(std::min(1.0, s.number_ratio * cap))});
+      if (any_fallen) t.rows.back().push_back(fmt(p.fallen));
     }
     table(std::move(t));
+    if (any_fallen) {
+      para(
+          "Fallen out of the chute: particles per instant below the bed's bottom (through the holes of a "
+          "bed without its backing wall), left out of every other number here; the lubricant that stays "
+          "is fewer than N_r per bulk particle by that much.");
+    }
     para(
         "Coverage: the fraction of a bulk particle's surface shadowed by lubricant in contact "
         "(docs/analysis.md). "

@@ -540,6 +540,35 @@ TEST(Sweep, WithSetsItsKeyAlongsideTheVariedOne) {
   EXPECT_NE(read_text(dir / "log3.txt").find("holds another sweep"), std::string::npos) << read_text(dir / "log3.txt");
 }
 
+// The coverage table gains a column for what fell out of the chute only when
+// something did (bed.drain_depth, a bed without its backing wall). A tiny case
+// cannot drain in test time, so a finished case's summary is given a count:
+// the sweep skips its run and rebuilds the report from the summaries.
+TEST(Sweep, FallenLubricantGetsAColumnOnlyWhenSomethingFell) {
+  const fs::path dir = scratch("fallen");
+  const fs::path out = dir / "out";
+  const std::string args =
+      kScene + " --vary lubricant.number_ratio=0,10 --set bed.backing_wall=false --out " + out.string() + kShort;
+  ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  const std::string case10 = "case_lubricant.number_ratio=10";
+  EXPECT_EQ(at(summary_of(out / case10), {"fallen", "mean"}), 0.0);
+  EXPECT_EQ(read_text(out / "report.md").find("fallen out of the chute"), std::string::npos);
+
+  io::Json summary = summary_of(out / case10);
+  summary["fallen"]["mean"] = io::Json(7.0);
+  summary["fallen"]["std_error"] = io::Json(1.0);
+  std::ofstream(out / case10 / "analysis" / "summary.json") << summary.dump();
+  ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
+  EXPECT_EQ(read_text(dir / "log2.txt").find("running"), std::string::npos) << read_text(dir / "log2.txt");
+  const std::string md = read_text(out / "report.md");
+  const auto header = md.find("| fallen out of the chute |");
+  ASSERT_NE(header, std::string::npos) << md;
+  const auto row = md.find("\n| 10 |", header);
+  ASSERT_NE(row, std::string::npos) << md.substr(header, 1000);
+  const std::string line = md.substr(row + 1, md.find('\n', row + 1) - row - 1);
+  EXPECT_TRUE(line.ends_with("| 7 ± 1 |")) << line;
+}
+
 // --liggghts: decks settled in our engine, run by LIGGGHTS under mpirun
 // (run_all.sh) and through the Slurm array script with srun standing in for
 // mpirun, then ingested into the same report.
