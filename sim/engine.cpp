@@ -227,11 +227,12 @@ void Engine::rebuild() {
   shear_ = PairShear{};
   for (auto *v : {&pfx_, &pfy_, &pfz_, &pcx_, &pcy_, &pcz_}) std::vector<double>().swap(*v);
   std::vector<std::uint8_t>().swap(touching_);
-  if (reorder_) {
+  if (reorder_ && (step_ < sorted_at_step_ || step_ - sorted_at_step_ >= resort_every_)) {
     // Along a Morton curve of the current positions, on cells of the smallest
     // mobile diameter: a lubricant particle's partners lie a few cells away.
     permute_storage(morton_order(p_.x, p_.y, p_.z, skin_ / kSkinFraction));
-  } else if (!std::is_sorted(p_.rank.begin(), p_.rank.end())) {
+    sorted_at_step_ = step_;
+  } else if (!reorder_ && !std::is_sorted(p_.rank.begin(), p_.rank.end())) {
     permute_storage(std::vector<std::uint32_t>(storage_of_));
   }
   list_ = build_neighbor_list(p_, box_, skin_);
@@ -254,8 +255,9 @@ void Engine::drain_fallen() {
   rebuild_pending_ = true;
 }
 
-void Engine::set_storage_reordering(bool on) {
+void Engine::set_storage_reordering(bool on, std::int64_t every) {
   reorder_ = on;
+  resort_every_ = std::max<std::int64_t>(1, every);
   if (!on) rebuild_pending_ = true;
 }
 
@@ -284,7 +286,6 @@ void Engine::step() {
   const double lox = box_.periodic[0] ? box_.lo[0] : -kInf, lx = box_.periodic[0] ? box_.length(0) : kInf;
   const double loy = box_.periodic[1] ? box_.lo[1] : -kInf, ly = box_.periodic[1] ? box_.length(1) : kInf;
   const double loz = box_.periodic[2] ? box_.lo[2] : -kInf, lz = box_.periodic[2] ? box_.length(2) : kInf;
-  const double limit = 0.25 * skin_ * skin_;
   // Fixed particles have 1/m = 1/I = 0, v = F = 0: the same arithmetic leaves
   // them exactly where they are, so the loop has no branch and vectorises.
   const double *__restrict im = p_.inv_mass.data();
@@ -298,10 +299,12 @@ void Engine::step() {
   // Half kick, drift and the rebuild test in one pass (one fork/join fewer).
   // `if (parallel: ...)`: a bare `if` would also turn off the simd part below
   // the threshold (OpenMP 5), and small scenes would run the scalar loop.
-  double max_moved2 = 0.0, lowest_mobile = kInf;
+  // The rebuild test is frame-free (sim/neighbor_list.h, DisplacementBox).
+  double dx_lo = kInf, dy_lo = kInf, dz_lo = kInf, dx_hi = -kInf, dy_hi = -kInf, dz_hi = -kInf;
+  double lowest_mobile = kInf;
   // clang-format off
-#pragma omp parallel for simd schedule(static) reduction(max : max_moved2) reduction(min : lowest_mobile) \
-    if (parallel : n >= kParallelMinimum)
+#pragma omp parallel for simd schedule(static) reduction(min : dx_lo, dy_lo, dz_lo, lowest_mobile) \
+    reduction(max : dx_hi, dy_hi, dz_hi) if (parallel : n >= kParallelMinimum)
   // clang-format on
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double a = h * im[i], b = h * ii[i];
@@ -319,11 +322,17 @@ void Engine::step() {
     z[i] = cz;
     const double dx = nearest_image(cx - x0[i], lx), dy = nearest_image(cy - y0[i], ly),
                  dz = nearest_image(cz - z0[i], lz);
-    max_moved2 = std::max(max_moved2, dx * dx + dy * dy + dz * dz);
+    dx_lo = std::min(dx_lo, dx);
+    dy_lo = std::min(dy_lo, dy);
+    dz_lo = std::min(dz_lo, dz);
+    dx_hi = std::max(dx_hi, dx);
+    dy_hi = std::max(dy_hi, dy);
+    dz_hi = std::max(dz_hi, dz);
     lowest_mobile = std::min(lowest_mobile, im[i] > 0.0 ? cz : kInf);
   }
   if (lowest_mobile < drain_z_) drain_fallen();
-  if (rebuild_pending_ || max_moved2 > limit) {
+  const DisplacementBox moved{{dx_lo, dy_lo, dz_lo}, {dx_hi, dy_hi, dz_hi}};
+  if (rebuild_pending_ || moved.rebuild_due(skin_)) {
     rebuild();
     rebuild_pending_ = false;
   }

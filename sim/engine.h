@@ -76,10 +76,14 @@ class Engine {
   // not depend on when the list is rebuilt: each particle sums its touching
   // pairs in ascending partner rank, whatever the list holds besides.
   void request_rebuild() { rebuild_pending_ = true; }
-  // Storage re-sorting at rebuilds (on by default). Off puts storage back in
-  // the initial frame's order at the next step and keeps it there. Off or on,
-  // the trajectory is the same bit for bit; off exists to measure what it buys.
-  void set_storage_reordering(bool on);
+  // Storage re-sorting along a Morton curve, at the first rebuild `every`
+  // steps after the last sort (on by default). Off puts storage back in the
+  // initial frame's order at the next step and keeps it there. Off or on, the
+  // trajectory is the same bit for bit; off exists to measure what it buys.
+  // Between rebuilds (~25 steps in a fast flow) particles move a fraction of a
+  // lubricant diameter, and a sort costs a third of a rebuild.
+  static constexpr std::int64_t kResortEvery = 1000;
+  void set_storage_reordering(bool on, std::int64_t every = kResortEvery);
 
   std::int64_t step_count() const { return step_; }
   double time() const { return time_origin_ + static_cast<double>(step_ - step_origin_) * dt_; }
@@ -163,6 +167,8 @@ class Engine {
   RebuildTrigger trigger_;
   bool rebuild_pending_ = true;
   bool reorder_ = true;
+  std::int64_t resort_every_ = kResortEvery;
+  std::int64_t sorted_at_step_ = -kResortEvery;  // step_ restarts at start_flow()
   std::size_t rebuilds_ = 0;
   PairShear shear_;                      // per pair of list_
   std::vector<std::uint8_t> touching_;   // per pair: in contact at the last evaluation

@@ -234,15 +234,26 @@ void RebuildTrigger::reset(const Particles& p) {
   z0_ = p.z;
 }
 
+DisplacementBox RebuildTrigger::displacements(const Particles& p, const io::Box& box) const {
+  DisplacementBox b;
+  const double* x[3] = {p.x.data(), p.y.data(), p.z.data()};
+  const double* x0[3] = {x0_.data(), y0_.data(), z0_.data()};
+  for (int a = 0; a < 3; ++a) {
+    double lo = 0.0, hi = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double d = minimum_image(x[a][i] - x0[a][i], box.length(a), box.periodic[a]);
+      lo = i == 0 ? d : std::min(lo, d);
+      hi = i == 0 ? d : std::max(hi, d);
+    }
+    b.lo[a] = lo;
+    b.hi[a] = hi;
+  }
+  return b;
+}
+
 bool RebuildTrigger::due(const Particles& p, const io::Box& box, double skin) const {
   if (x0_.size() != p.size()) return true;
-  const auto n = static_cast<std::ptrdiff_t>(p.size());
-  int exceeded = 0;
-#pragma omp parallel for reduction(max : exceeded) schedule(static) if (n >= kParallelMinimum)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    if (moved_beyond(static_cast<std::size_t>(i), p, box, skin)) exceeded = 1;
-  }
-  return exceeded != 0;
+  return displacements(p, box).rebuild_due(skin);
 }
 
 }  // namespace powderflow::sim

@@ -40,8 +40,6 @@ struct NeighborList {
 // too small for the minimum image convention (cut-off >= half a box length).
 NeighborList build_neighbor_list(const Particles& p, const io::Box& box, double skin);
 
-// Tracks displacements since the last build; a rebuild is due when any
-// particle has moved more than half the skin.
 // Minimum-image component of a separation on one axis (|d| < length assumed).
 inline double minimum_image(double d, double length, bool periodic) {
   if (!periodic) return d;
@@ -50,19 +48,32 @@ inline double minimum_image(double d, double length, bool periodic) {
   return d;
 }
 
+// A list built with skin s holds every pair that can touch while each pair's
+// relative displacement since the build stays below s. Relative displacement
+// does not depend on the frame: with U any common shift,
+//   |dx_i - dx_j| <= |dx_i - U| + |dx_j - U| <= 2 max_k |dx_k - U|.
+// Taking U as the middle of the displacements' bounding box, max_k |dx_k - U|
+// is at most the box's half-diagonal, so a rebuild is due once that exceeds
+// s / 2. A chute flow slides over a fixed bed: the lab-frame test (U = 0)
+// fires twice as often, and a flow translating as a whole never fires it.
+struct DisplacementBox {
+  double lo[3] = {0.0, 0.0, 0.0}, hi[3] = {0.0, 0.0, 0.0};
+  // Squared half-diagonal.
+  double half_diagonal2() const {
+    const double a = 0.5 * (hi[0] - lo[0]), b = 0.5 * (hi[1] - lo[1]), c = 0.5 * (hi[2] - lo[2]);
+    return a * a + b * b + c * c;
+  }
+  bool rebuild_due(double skin) const { return half_diagonal2() > 0.25 * skin * skin; }
+};
+
 class RebuildTrigger {
  public:
   void reset(const Particles& p);
+  // The displacements since reset() (minimum image on periodic axes) and
+  // their bounding box; due() when it calls for a rebuild.
+  DisplacementBox displacements(const Particles& p, const io::Box& box) const;
   bool due(const Particles& p, const io::Box& box, double skin) const;
-  // The per-particle test behind due(), for loops that move particles anyway.
-  // Requires reset() on the same particle set.
-  bool moved_beyond(std::size_t i, const Particles& p, const io::Box& box, double skin) const {
-    const double dx = minimum_image(p.x[i] - x0_[i], box.length(0), box.periodic[0]);
-    const double dy = minimum_image(p.y[i] - y0_[i], box.length(1), box.periodic[1]);
-    const double dz = minimum_image(p.z[i] - z0_[i], box.length(2), box.periodic[2]);
-    return dx * dx + dy * dy + dz * dz > 0.25 * skin * skin;
-  }
-  // Positions at the last reset(), for loops that test many particles at once.
+  // Positions at the last reset(), for loops that move particles anyway.
   const double* x0() const { return x0_.data(); }
   const double* y0() const { return y0_.data(); }
   const double* z0() const { return z0_.data(); }

@@ -365,6 +365,35 @@ TEST(EngineVerification, RebuildTimingDoesNotChangeTheTrajectory) {
   expect_same_state(a.frame(), b.frame());
 }
 
+// The rebuild test sees relative motion only (sim/neighbor_list.h): a gas
+// drifting at 20x its thermal speed rebuilds about as often as without the
+// drift, where a lab-frame test would rebuild far more often, and misses no
+// pair: the same bits as rebuilding at every step.
+TEST(EngineVerification, ADriftingGasRebuildsForItsRelativeMotionOnly) {
+  omp_set_num_threads(1);
+  const io::Scene s = elastic_scene(1e-4);
+  io::Frame hot = gas(50, 3);  // hot enough for collisions within the 0.4 tau below
+  for (auto* v : {&hot.particles.vx, &hot.particles.vy, &hot.particles.vz}) {
+    for (double& c : *v) c *= 5.0;
+  }
+  io::Frame drifting = hot;
+  for (double& v : drifting.particles.vx) v += 60.0;
+  Engine undrifted(s, hot), a(s, drifting), b(s, drifting);
+  for (int k = 0; k < 4000; ++k) {
+    undrifted.step();
+    a.step();
+    b.request_rebuild();
+    b.step();
+  }
+  std::cout << "rebuilds: without the drift " << undrifted.num_rebuilds() << ", drifting " << a.num_rebuilds()
+            << "\n";
+  expect_same_state(a.frame(), b.frame());
+  EXPECT_GT(undrifted.num_rebuilds(), 3u) << "the gas must move enough to exercise rebuilds";
+  EXPECT_LE(a.num_rebuilds(), undrifted.num_rebuilds() + 2);
+  // One rebuild per half skin (0.1) of drift would be 240.
+  EXPECT_LT(a.num_rebuilds(), 120u);
+}
+
 // Storage is re-sorted along a Morton curve at rebuilds; pair orientation and
 // every sum follow the particles' ranks, so no bit depends on storage order.
 TEST(EngineVerification, StorageReorderingDoesNotChangeTheTrajectory) {
@@ -373,6 +402,7 @@ TEST(EngineVerification, StorageReorderingDoesNotChangeTheTrajectory) {
   const io::Frame start = build_chute(s);
   Engine fixed_order(s, start), resorted(s, start);
   fixed_order.set_storage_reordering(false);
+  resorted.set_storage_reordering(true, 1);  // at every rebuild, which is every step
   fixed_order.set_side_walls(true);
   resorted.set_side_walls(true);
   for (int k = 0; k < 800; ++k) {

@@ -123,23 +123,59 @@ TEST(NeighborList, RejectsABoxTooSmallForTheMinimumImage) {
   EXPECT_THROW(build_neighbor_list(p, box, 0.1), std::runtime_error);
 }
 
-TEST(RebuildTrigger, FiresWhenAParticleMovesMoreThanHalfTheSkin) {
+// A pair can close by at most the sum of its two displacements: the list
+// (skin 0.1) stays complete until two particles can together have moved 0.1.
+TEST(RebuildTrigger, FiresOnceTwoParticlesCanHaveClosedTheSkin) {
   io::Box box;
   box.hi = {5.0, 5.0, 5.0};
   Particles p = random_mixture(10, 0, 0, box, 3);
   RebuildTrigger trigger;
   trigger.reset(p);
-  p.x[3] += 0.049;
-  EXPECT_FALSE(trigger.due(p, box, 0.1));
-  p.x[3] += 0.002;
-  EXPECT_TRUE(trigger.due(p, box, 0.1));
-  // Crossing the periodic boundary is a small displacement, not a jump of L.
-  trigger.reset(p);
-  p.y[4] = 4.99;
   Particles q = p;
-  q.y[4] = 0.01;
-  trigger.reset(p);
+  q.x[3] += 0.099;  // one mover, the rest at rest: every pair closes by < 0.1
   EXPECT_FALSE(trigger.due(q, box, 0.1));
+  q.x[3] += 0.002;
+  EXPECT_TRUE(trigger.due(q, box, 0.1));
+  q = p;
+  q.x[3] += 0.049;  // two movers towards each other: 0.098
+  q.x[5] -= 0.049;
+  EXPECT_FALSE(trigger.due(q, box, 0.1));
+  q.x[3] += 0.002;
+  q.x[5] -= 0.002;
+  EXPECT_TRUE(trigger.due(q, box, 0.1));
+  q = p;
+  q.y[3] += 0.04;  // on different axes the diagonal counts: sqrt(0.08^2 + 0.08^2)
+  q.z[3] += 0.04;
+  q.y[5] -= 0.04;
+  q.z[5] -= 0.04;
+  EXPECT_TRUE(trigger.due(q, box, 0.1));
+}
+
+TEST(RebuildTrigger, ACommonShiftMovesNoPairAndCrossingTheBoundaryIsNoJump) {
+  io::Box box;
+  box.hi = {5.0, 5.0, 5.0};
+  box.periodic = {true, true, false};
+  Particles p = random_mixture(10, 0, 0, box, 3);
+  RebuildTrigger trigger;
+  trigger.reset(p);
+  Particles q = p;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    q.x[i] += 0.3;  // three skins, every particle alike
+    q.z[i] -= 0.3;
+  }
+  const DisplacementBox moved = trigger.displacements(q, box);
+  EXPECT_NEAR(moved.lo[0], 0.3, 1e-12);
+  EXPECT_NEAR(moved.hi[2], -0.3, 1e-12);
+  EXPECT_FALSE(trigger.due(q, box, 0.1));
+  q.x[7] += 0.11;
+  EXPECT_TRUE(trigger.due(q, box, 0.1));
+  // Crossing the periodic boundary is a small displacement, not a jump of L.
+  p.y[4] = 4.99;
+  trigger.reset(p);
+  q = p;
+  q.y[4] = 0.01;
+  EXPECT_FALSE(trigger.due(q, box, 0.1));
+  EXPECT_NEAR(trigger.displacements(q, box).hi[1], 0.02, 1e-12);
 }
 
 }  // namespace
