@@ -53,8 +53,9 @@ void report_startup(const Engine& e, const io::Scene& scene, const RunOptions& o
                  std::to_string(e.drain_height()) + " (bed.drain_depth)");
   }
   std::ostringstream lists;
-  lists << "neighbour list: Verlet skin " << kSkinFraction << " x smallest mobile diameter, "
-        << e.neighbors().num_pairs() << " candidate pairs";
+  lists << "neighbour list: Verlet skin " << e.skin() << " d_p (" << kSkinFraction
+        << " x the smallest mobile diameter, less if the box is small), " << e.neighbors().num_pairs()
+        << " candidate pairs";
   options.info(lists.str());
 }
 

@@ -124,7 +124,18 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
       }
     }
   }
-  skin_ = kSkinFraction * (std::isfinite(d_min) ? d_min : 2.0 * p_.radius.front());
+  d_min_ = std::isfinite(d_min) ? d_min : 2.0 * p_.radius.front();
+  skin_ = kSkinFraction * d_min_;
+  // The minimum image bounds the list's cut-off 2 r_max + skin by half the
+  // shortest periodic length: in a small box the skin shrinks to fit (the
+  // trajectory does not depend on it), down to kMinSkinFraction; below that
+  // the list reports the box as too small.
+  double half_box = kInf;
+  for (int ax = 0; ax < 3; ++ax) {
+    if (box_.periodic[ax]) half_box = std::min(half_box, 0.5 * box_.length(ax));
+  }
+  const double room = half_box - 2.0 * *std::max_element(p_.radius.begin(), p_.radius.end());
+  if (skin_ >= room) skin_ = std::max(kMinSkinFraction * d_min_, 0.9 * room);
   storage_of_.resize(n);
   for (std::size_t i = 0; i < n; ++i) storage_of_[i] = static_cast<std::uint32_t>(i);
 
@@ -230,7 +241,7 @@ void Engine::rebuild() {
   if (reorder_ && (step_ < sorted_at_step_ || step_ - sorted_at_step_ >= resort_every_)) {
     // Along a Morton curve of the current positions, on cells of the smallest
     // mobile diameter: a lubricant particle's partners lie a few cells away.
-    permute_storage(morton_order(p_.x, p_.y, p_.z, skin_ / kSkinFraction));
+    permute_storage(morton_order(p_.x, p_.y, p_.z, d_min_));
     sorted_at_step_ = step_;
   } else if (!reorder_ && !std::is_sorted(p_.rank.begin(), p_.rank.end())) {
     permute_storage(std::vector<std::uint32_t>(storage_of_));

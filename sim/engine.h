@@ -43,7 +43,11 @@ class StabilityError : public std::runtime_error {
 };
 
 // Relative Verlet skin: skin = kSkinFraction * smallest mobile diameter.
-inline constexpr double kSkinFraction = 0.2;
+// Measured in flowing N_r = 50-300 states (docs/performance.md): 0.45 is 4-10 %
+// faster than 0.2 (22 % more listed pairs, 2.3x fewer rebuilds).
+inline constexpr double kSkinFraction = 0.45;
+// The least a small periodic box may shrink it to (the value before session 13).
+inline constexpr double kMinSkinFraction = 0.2;
 
 class Engine {
  public:
@@ -103,6 +107,7 @@ class Engine {
   const io::Box& box() const { return box_; }
   const NeighborList& neighbors() const { return list_; }
   std::size_t num_rebuilds() const { return rebuilds_; }
+  double skin() const { return skin_; }
   // Pairs of the list touching at the last force evaluation (walls excluded).
   std::size_t num_contacts() const;
   const TimestepReport& timestep_report() const { return report_; }
@@ -155,6 +160,7 @@ class Engine {
   double time_origin_ = 0.0;
   std::int64_t step_origin_ = 0;
   Vec3 gravity_ = Vec3::Zero();
+  double d_min_ = 0.0;  // smallest mobile diameter
   double skin_ = 0.0;
   bool backing_wall_ = true;
   double drain_z_ = 0.0;

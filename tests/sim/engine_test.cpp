@@ -390,8 +390,29 @@ TEST(EngineVerification, ADriftingGasRebuildsForItsRelativeMotionOnly) {
   expect_same_state(a.frame(), b.frame());
   EXPECT_GT(undrifted.num_rebuilds(), 3u) << "the gas must move enough to exercise rebuilds";
   EXPECT_LE(a.num_rebuilds(), undrifted.num_rebuilds() + 2);
-  // One rebuild per half skin (0.1) of drift would be 240.
-  EXPECT_LT(a.num_rebuilds(), 120u);
+  // A lab-frame test rebuilds once per half skin of drift.
+  const double lab_frame = 60.0 * 4000 * 1e-4 / (0.5 * kSkinFraction * 1.0);
+  EXPECT_LT(static_cast<double>(a.num_rebuilds()), 0.5 * lab_frame);
+}
+
+// The skin gives way to the minimum image in a small periodic box: the
+// cut-off 2 r_max + skin must stay below half the box.
+TEST(EngineVerification, ASmallBoxShrinksTheSkinToFit) {
+  const io::Scene s = elastic_scene(1e-4);
+  io::Frame roomy = gas(8, 5), small = roomy;
+  small.box.hi = {2.6, 2.6, 2.6};
+  for (std::size_t k = 0; k < small.particles.size(); ++k) {
+    small.particles.x[k] = 0.3 + 1.3 * static_cast<double>(k % 2);
+    small.particles.y[k] = 0.3 + 1.3 * static_cast<double>((k / 2) % 2);
+    small.particles.z[k] = 0.3 + 1.3 * static_cast<double>(k / 4);
+  }
+  EXPECT_DOUBLE_EQ(Engine(s, roomy).skin(), kSkinFraction * 1.0);
+  Engine e(s, small);
+  EXPECT_LT(1.0 + e.skin(), 1.3) << "cut-off below half the box";
+  EXPECT_GE(e.skin(), kMinSkinFraction * 1.0);
+  for (int k = 0; k < 100; ++k) e.step();
+  small.box.hi = {2.1, 2.1, 2.1};
+  EXPECT_THROW(Engine(s, small), std::runtime_error) << "too small even for the least skin";
 }
 
 // Storage is re-sorted along a Morton curve at rebuilds; pair orientation and
