@@ -43,8 +43,8 @@ class StabilityError : public std::runtime_error {
 };
 
 // Relative Verlet skin: skin = kSkinFraction * smallest mobile diameter.
-// Measured in flowing N_r = 50-300 states (docs/performance.md): 0.45 is 4-10 %
-// faster than 0.2 (22 % more listed pairs, 2.3x fewer rebuilds).
+// Measured in flowing N_r = 50-300 states (docs/performance.md): 0.45 is 3-16 %
+// faster than 0.2 (13-23 % more listed pairs, 2.2-2.3x fewer rebuilds).
 inline constexpr double kSkinFraction = 0.45;
 // The least a small periodic box may shrink it to (the value before session 13).
 inline constexpr double kMinSkinFraction = 0.2;
@@ -84,8 +84,8 @@ class Engine {
   // steps after the last sort (on by default). Off puts storage back in the
   // initial frame's order at the next step and keeps it there. Off or on, the
   // trajectory is the same bit for bit; off exists to measure what it buys.
-  // Between rebuilds (~25 steps in a fast flow) particles move a fraction of a
-  // lubricant diameter, and a sort costs a third of a rebuild.
+  // Between rebuilds (25-50 steps in a fast flow) particles move a fraction of
+  // a lubricant diameter, and a sort costs a third of a rebuild.
   static constexpr std::int64_t kResortEvery = 1000;
   void set_storage_reordering(bool on, std::int64_t every = kResortEvery);
 

@@ -55,7 +55,8 @@ inline double minimum_image(double d, double length, bool periodic) {
 // Taking U as the middle of the displacements' bounding box, max_k |dx_k - U|
 // is at most the box's half-diagonal, so a rebuild is due once that exceeds
 // s / 2. A chute flow slides over a fixed bed: the lab-frame test (U = 0)
-// fires twice as often, and a flow translating as a whole never fires it.
+// fires up to twice as often, and a flow translating as a whole never fires
+// this one.
 struct DisplacementBox {
   double lo[3] = {0.0, 0.0, 0.0}, hi[3] = {0.0, 0.0, 0.0};
   // Squared half-diagonal.
