@@ -200,7 +200,10 @@ io::Json estimate_json(const BlockEstimate& e, double sample_interval) {
   return j;
 }
 
-std::pair<double, double> reference_flow_rate(const std::string& path_text) {
+// The reference summary's mean and error of flow.KEY; nullopt when it has none
+// (an analysis older than the key), an error naming the file if `required`.
+std::optional<std::pair<double, double>> reference_flow(const std::string& path_text, const std::string& key,
+                                                        bool required) {
   fs::path path(path_text);
   if (fs::is_directory(path)) path /= "summary.json";
   std::ifstream in(path);
@@ -209,13 +212,14 @@ std::pair<double, double> reference_flow_rate(const std::string& path_text) {
   text << in.rdbuf();
   const io::Json doc = io::Json::parse(text.str(), path.string());
   const io::Json* q = doc.find("flow");
-  q = q ? q->find("flow_rate_bulk") : nullptr;
+  q = q ? q->find(key) : nullptr;
   if (!q || !q->find("mean") || !q->find("mean")->is_number()) {
-    throw std::runtime_error(path.string() +
-                             ": no flow.flow_rate_bulk.mean (not a powderflow analyze summary?)");
+    if (!required) return std::nullopt;
+    throw std::runtime_error(path.string() + ": no flow." + key +
+                             ".mean (not a powderflow analyze summary?)");
   }
   const io::Json* se = q->find("std_error");
-  return {q->find("mean")->as_number(), se && se->is_number() ? se->as_number() : std::nan("")};
+  return std::pair{q->find("mean")->as_number(), se && se->is_number() ? se->as_number() : std::nan("")};
 }
 
 }  // namespace
@@ -258,6 +262,9 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
                           "phi_reference", "surface_velocity", "mean_velocity_bulk"}) {
     fl[key] = est(key);
   }
+  // The paper's width x thickness reading (analysis::FlowResult::layer_flow_rate);
+  // analyses made before it have no column.
+  if (table.has("flow_rate_layer")) fl["flow_rate_layer"] = est("flow_rate_layer");
   if (table.has("slip_velocity")) {
     fl["slip_velocity"] = est("slip_velocity");
     const double v_s = table.estimate("surface_velocity").mean;
@@ -317,15 +324,20 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
     summary["stationarity"]["suggested_from_set_by"] = latest_key;
   }
   if (reference) {
-    const auto q = table.estimate("flow_rate_bulk");
-    const auto [q0, q0_err] = reference_flow_rate(*reference);
-    const double ratio = q.mean / q0;
-    io::Json& r = summary["flow_rate_ratio"];
-    r["reference"] = *reference;
-    r["reference_flow_rate"] = q0;
-    r["reference_std_error"] = q0_err;
-    r["mean"] = ratio;
-    r["std_error"] = std::abs(ratio) * std::hypot(q.std_error / q.mean, q0_err / q0);
+    const auto ratio_to_reference = [&](const std::string& key, const std::string& name, bool required) {
+      const auto q0 = reference_flow(*reference, key, required);
+      if (!q0) return;
+      const auto q = table.estimate(key);
+      const double ratio = q.mean / q0->first;
+      io::Json& r = summary[name];
+      r["reference"] = *reference;
+      r["reference_flow_rate"] = q0->first;
+      r["reference_std_error"] = q0->second;
+      r["mean"] = ratio;
+      r["std_error"] = std::abs(ratio) * std::hypot(q.std_error / q.mean, q0->second / q0->first);
+    };
+    ratio_to_reference("flow_rate_bulk", "flow_rate_ratio", true);
+    if (table.has("flow_rate_layer")) ratio_to_reference("flow_rate_layer", "flow_rate_layer_ratio", false);
   }
 }
 

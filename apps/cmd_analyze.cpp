@@ -457,6 +457,7 @@ int run(const Settings& s) {
         }
 
         put("flow_rate_bulk", flow.flow_rate);
+        put("flow_rate_layer", flow.layer_flow_rate);
         put("thickness", flow.thickness);
         put("free_surface", flow.free_surface);
         put("layer_bottom", flow.layer_bottom);
@@ -589,7 +590,8 @@ int run(const Settings& s) {
   std::cout << "analyzed " << instants.size() << " of " << times.size()
             << " frames (t = " << times[instants.front()] << " .. " << times[instants.back()]
             << " tau, window: " << window.find("source")->as_string() << ")\n"
-            << "  Q_p = " << q.mean << " +- " << q.std_error << " d_p^3/tau\n"
+            << "  Q_p = " << q.mean << " +- " << q.std_error
+            << " d_p^3/tau (layer read as solid: " << table.estimate("flow_rate_layer").mean << ")\n"
             << "  n_pp = " << table.estimate("n_pp").mean << ", n_pl = " << table.estimate("n_pl").mean
             << ", n_ll = " << table.estimate("n_ll").mean << "\n"
             << "  coverage = " << table.estimate("coverage_mean").mean << " +- "

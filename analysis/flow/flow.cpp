@@ -145,6 +145,19 @@ FlowResult compute_flow(const PackingProfile& packing, const VelocityProfile& ve
   }
   out.thickness = std::max(0.0, out.free_surface - out.layer_bottom);
 
+  if (out.thickness > 0) {
+    const auto [first, last] = bin_range(grid, out.layer_bottom, out.free_surface);
+    for (int b = first; b <= last; ++b) {
+      const double lo = std::max(grid.lower(b), out.layer_bottom),
+                   hi = std::min(grid.lower(b + 1), out.free_surface);
+      if (hi <= lo) continue;
+      const double v = vx[static_cast<std::size_t>(b)];
+      out.layer_flow_rate +=
+          (std::isnan(v) ? interpolate(grid, vx, grid.centre(b)).value_or(0.0) : v) * (hi - lo);
+    }
+    out.layer_flow_rate *= length_y;
+  }
+
   double weight = 0, momentum = 0;
   for (int b = 0; b < grid.n_bins && grid.centre(b) <= out.base + 0.5; ++b) {
     const double v = vx[static_cast<std::size_t>(b)], w = packing.phi[io::kBulk][static_cast<std::size_t>(b)];

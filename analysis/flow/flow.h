@@ -19,6 +19,11 @@
 //                 plug sliding on the bed (NaN: no bulk there)
 //   flow rate     Q_p = L_y sum_bins phi_bulk(z) v_x,bulk(z) dz, d_p^3/tau
 //                 (= sum_i V_i v_x,i / L_x for bulk particles inside the grid)
+//   layer flow    Q_layer = L_y int_{z_b}^{z_s} v_x,bulk(z) dz: the paper's
+//                 "width x thickness" times the velocity profile, with the
+//                 layer taken as solid (phi not counted), so it grows when the
+//                 layer dilates at the same velocities; bins without bulk take
+//                 the value interpolated at their centre, partial bins pro rata
 #pragma once
 
 #include "analysis/packing/packing.h"
@@ -40,6 +45,7 @@ struct FlowResult {
   double layer_bottom = 0;
   double thickness = 0;
   double flow_rate = 0;
+  double layer_flow_rate = 0;
   double slip_velocity = 0;
 };
 

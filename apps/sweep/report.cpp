@@ -237,7 +237,8 @@ std::string halves_text(const io::Json& summary, const char* key) {
 struct Point {
   const CaseResult* r = nullptr;
   double x = 0;
-  Estimate q, ratio, thickness, n_pp, n_pl, n_ll, coverage, coated, free_lubricant, fallen;
+  Estimate q, ratio, layer_q, layer_ratio, thickness, n_pp, n_pl, n_ll, coverage, coated, free_lubricant,
+      fallen;
 };
 
 std::vector<Point> points_of(const std::vector<CaseResult>& results, std::optional<std::size_t> base) {
@@ -247,6 +248,7 @@ std::vector<Point> points_of(const std::vector<CaseResult>& results, std::option
     p.r = &r;
     p.x = r.c->value;
     p.q = estimate(r.summary, {"flow", "flow_rate_bulk"});
+    p.layer_q = estimate(r.summary, {"flow", "flow_rate_layer"});
     p.thickness = estimate(r.summary, {"flow", "thickness"});
     p.n_pp = estimate(r.summary, {"contacts", "n_pp"});
     p.n_pl = estimate(r.summary, {"contacts", "n_pl"});
@@ -258,14 +260,18 @@ std::vector<Point> points_of(const std::vector<CaseResult>& results, std::option
     pts.push_back(p);
   }
   if (base) {
-    const Estimate q0 = pts[*base].q;
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-      const double ratio = pts[k].q.mean / q0.mean;
-      // The base case is 1 by definition; elsewhere both errors propagate.
-      const double err = k == *base ? 0.0
-                                    : std::abs(ratio) * std::hypot(or_zero(pts[k].q.err) / pts[k].q.mean,
-                                                                   or_zero(q0.err) / q0.mean);
-      pts[k].ratio = {ratio, err};
+    for (const auto& [q, ratio] :
+         {std::pair{&Point::q, &Point::ratio}, std::pair{&Point::layer_q, &Point::layer_ratio}}) {
+      const Estimate q0 = pts[*base].*q;
+      for (std::size_t k = 0; k < pts.size(); ++k) {
+        const Estimate qk = pts[k].*q;
+        const double value = qk.mean / q0.mean;
+        // The base case is 1 by definition; elsewhere both errors propagate.
+        const double err =
+            k == *base ? 0.0
+                       : std::abs(value) * std::hypot(or_zero(qk.err) / qk.mean, or_zero(q0.err) / q0.mean);
+        pts[k].*ratio = {value, err};
+      }
     }
   }
   return pts;
@@ -447,7 +453,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
   heading("## Results per case");
   {
     Table t{{x_name, "bulk", "lubricant", "window (τ)", "steady", "⟨Q_p⟩ (d_p³/τ)", "⟨Q_p⟩ halves (z)",
-             "⟨Q_p⟩/⟨Q_p0⟩", "thickness (d_p)", "⟨n_pp⟩", "⟨n_pl⟩", "⟨n_ll⟩"},
+             "⟨Q_p⟩/⟨Q_p0⟩", "layer-as-solid ratio", "thickness (d_p)", "⟨n_pp⟩", "⟨n_pl⟩", "⟨n_ll⟩"},
             {}};
     for (const auto& p : pts) {
       const auto& r = *p.r;
@@ -457,9 +463,16 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
                fmt(number_at(r.summary, {"window", "to_time"})) + " (" +
                fmt(number_at(r.summary, {"instants"})) + " instants)",
            r.steady ? "yes" : "no (last half)", fmt(p.q), halves_text(r.summary, "flow_rate_bulk"),
-           base ? fmt(p.ratio) : "–", fmt(p.thickness), fmt(p.n_pp), fmt(p.n_pl), fmt(p.n_ll)});
+           base ? fmt(p.ratio) : "–", base ? fmt(p.layer_ratio) : "–", fmt(p.thickness), fmt(p.n_pp),
+           fmt(p.n_pl), fmt(p.n_ll)});
     }
     table(std::move(t));
+    para(
+        "⟨Q_p⟩ is the bulk's solid volume flux, L_y ∫ φ_p v_x dz. The layer-as-solid ratio is the paper's "
+        "\"width × thickness\" reading, L_y ∫ v_x dz from the layer bottom to the free surface against the "
+        "same for the base case: it counts the layer as solid, so it grows when the layer dilates at the "
+        "same "
+        "velocities (\"–\": an analysis made before it).");
     std::string drifting;
     for (const auto& r : results) {
       for (const char* key : {"flow_rate_bulk", "n_pl"}) {
@@ -571,9 +584,19 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     if (base) {
       ch.title = "<Q_p>/<Q_p0> vs " + x_name;
       ch.y_label = "<Q_p>/<Q_p0>";
-      ch.series.push_back(series("Q_p/Q_p0", pts, &Point::ratio));
+      ch.series.push_back(series("Q_p/Q_p0 (solid flux)", pts, &Point::ratio));
+      const bool layer = std::all_of(pts.begin(), pts.end(),
+                                     [](const Point& p) { return std::isfinite(p.layer_ratio.mean); });
+      if (layer) {
+        ch.series.push_back(series("layer read as solid", pts, &Point::layer_ratio));
+        ch.legend = true;
+      }
       chart(ch, "fig2_flow_rate_ratio.png",
-            "Fig. 2: mean bulk flow rate normalised by the " + x_name + " = 0 case, with standard errors.");
+            "Fig. 2: mean bulk flow rate normalised by the " + x_name + " = 0 case, with standard errors" +
+                (layer ? std::string(": the bulk's solid flux, and the paper's width × thickness reading, "
+                                     "L_y ∫ v_x dz over the flowing layer as if it were solid (it grows when "
+                                     "the layer dilates; docs/analysis.md).")
+                       : std::string(".")));
     } else {
       ch.title = "<Q_p> vs " + x_name;
       ch.y_label = "<Q_p> (d_p^3/tau)";

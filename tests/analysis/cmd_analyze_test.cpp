@@ -119,6 +119,9 @@ TEST(AnalyzeCommand, SteadyWindowContactsAndFlowRateOfALattice) {
   // --all also averages the 10 fast frames: Q = q (10 * 2 + 50 * 1) / 60.
   EXPECT_NEAR(at(r, {"flow", "flow_rate_bulk", "mean"}), q * 70 / 60, 1e-12 * q);
   EXPECT_NEAR(at(r, {"flow_rate_ratio", "mean"}), 70.0 / 60, 1e-12);
+  // Every bulk particle moves alike, so the paper's width x thickness reading scales the same.
+  EXPECT_GT(at(r, {"flow", "flow_rate_layer", "mean"}), 0);
+  EXPECT_NEAR(at(r, {"flow_rate_layer_ratio", "mean"}), 70.0 / 60, 1e-12);
 
   // --from 0 --to 0.195: frames 0-19, ten fast and ten slow.
   const auto part = dir / "part";

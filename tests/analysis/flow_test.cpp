@@ -64,6 +64,8 @@ TEST(Flow, PlugFlowRateSurfaceAndThickness) {
   EXPECT_NEAR(r.thickness, m, 1e-12);
   // Q = L_y int phi v dz = sum_i V_i v_i / L_x = 16 m (pi/6) 0.7 / 4.
   EXPECT_NEAR(r.flow_rate, 16 * m * kPi / 6 * 0.7 / 4, 1e-12);
+  // The layer read as solid: L_y h v, larger than Q_p by 1 / phi.
+  EXPECT_NEAR(r.layer_flow_rate, 4 * m * 0.7, 1e-12);
 }
 
 TEST(Flow, ShearedLayerOverAStagnantBase) {
@@ -79,6 +81,49 @@ TEST(Flow, ShearedLayerOverAStagnantBase) {
   double sum = 0;
   for (int k = 3; k < m; ++k) sum += k - 2.0;
   EXPECT_NEAR(r.flow_rate, 16 * kPi / 6 * sum / 4, 1e-12);
+  // From z_b: the quarter bin [3.75, 4] at rest, then one bin per moving layer.
+  EXPECT_NEAR(r.layer_flow_rate, 4 * sum, 1e-12);
+}
+
+TEST(Flow, ALayerThatDilatesAtTheSameVelocitiesKeepsItsLayerFlowRate) {
+  // One sphere in four per layer: phi and Q_p fall to a quarter, while the
+  // surface (half of the layer's own phi_ref), the velocities and so the
+  // paper's width x thickness reading stay as in the dense layer.
+  const int m = 5;
+  const auto velocity = [](int k) { return 0.5 + 0.3 * k; };
+  auto dense = testing::empty_frame(4, 4, m + 2.0), dilute = dense;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      for (auto* f : {&dense, &dilute}) testing::add_particle(*f, io::kBed, 0.5, i + 0.5, j + 0.5, 0.5);
+      for (int k = 0; k < m; ++k) {
+        testing::add_particle(dense, io::kBulk, 0.5, i + 0.5, j + 0.5, k + 1.5, velocity(k));
+        if (i % 2 == 0 && j % 2 == 0)
+          testing::add_particle(dilute, io::kBulk, 0.5, i + 0.5, j + 0.5, k + 1.5, velocity(k));
+      }
+    }
+  const auto a = flow_of(dense, 1.0), b = flow_of(dilute, 1.0);
+  EXPECT_NEAR(b.flow_rate, a.flow_rate / 4, 1e-12);
+  EXPECT_NEAR(b.thickness, a.thickness, 1e-12);
+  double sum = 0;
+  for (int k = 0; k < m; ++k) sum += velocity(k);
+  EXPECT_NEAR(a.layer_flow_rate, 4 * sum, 1e-12);
+  EXPECT_NEAR(b.layer_flow_rate, a.layer_flow_rate, 1e-12);
+}
+
+TEST(Flow, LayerFlowRateInterpolatesAcrossABinWithoutBulk) {
+  // Layers k = 0, 1, 3, 4 at v = k + 1 (none at k = 2): the empty bin [3, 4]
+  // takes v = 3 from its neighbours' centres, so the integral is 1 + ... + 5.
+  auto f = testing::empty_frame(4, 4, 7);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      testing::add_particle(f, io::kBed, 0.5, i + 0.5, j + 0.5, 0.5);
+      for (const int k : {0, 1, 3, 4})
+        testing::add_particle(f, io::kBulk, 0.5, i + 0.5, j + 0.5, k + 1.5, k + 1.0);
+    }
+  const auto r = flow_of(f, 1.0);
+  ASSERT_NEAR(r.layer_bottom, 1.0, 1e-12);
+  ASSERT_NEAR(r.free_surface, 6.0, 1e-12);
+  EXPECT_NEAR(r.layer_flow_rate, 4 * 15.0, 1e-12);
 }
 
 TEST(Flow, SlipIsTheVelocityOfTheBulkTouchingTheBed) {

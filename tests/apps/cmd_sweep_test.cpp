@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iomanip>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -204,6 +205,18 @@ TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   }
   // Q_p/Q_p0 of the base case is 1 by definition.
   EXPECT_NE(md.find("| 0 | 24 | 0 |"), std::string::npos);
+  // The paper's width x thickness reading has its own ratio column: the N_r = 100 row
+  // carries the ratio of the two cases' flow.flow_rate_layer.
+  ASSERT_NE(md.find("| layer-as-solid ratio |"), std::string::npos);
+  std::ostringstream layer;
+  layer << std::setprecision(3)
+        << at(summary_of(out() / kCase100), {"flow", "flow_rate_layer", "mean"}) /
+               at(summary_of(out() / kCase0), {"flow", "flow_rate_layer", "mean"});
+  const auto row100 = md.find("| 100 | 24 | 2400 |");
+  ASSERT_NE(row100, std::string::npos);
+  EXPECT_NE(md.substr(row100, md.find('\n', row100) - row100).find("| " + layer.str() + " ± "),
+            std::string::npos)
+      << layer.str();
 }
 
 TEST_F(TinySweep, HtmlIsSelfContainedAndEmbedsTheSameImages) {
