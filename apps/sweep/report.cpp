@@ -810,30 +810,40 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     const double max_x = pts.back().x;
     // Fig. 2 peak.
     if (base && pts.size() > 1) {
-      const auto peak = std::max_element(
-          pts.begin(), pts.end(), [](const Point& a, const Point& b) { return a.ratio.mean < b.ratio.mean; });
-      const std::string ours = "maximum " + fmt(peak->ratio) + " at N_r = " + fmt(peak->x);
-      std::string v;
-      if (max_x < 300) {
-        v = verdict("not testable",
-                    "the sweep stops at N_r = " + fmt(max_x) +
-                        " < 300, so a peak near 300 cannot be seen; the ratio at the largest N_r is " +
-                        fmt(pts.back().ratio));
-      } else {
-        const bool interior = &*peak != &pts.back();
-        const bool position = interior && peak->x >= 200 && peak->x <= 400;
-        const bool height = peak->ratio.mean >= 3.5 && peak->ratio.mean <= 14;
-        const double above = peak->ratio.err > 0 ? (peak->ratio.mean - 1) / peak->ratio.err : NAN;
-        v = verdict(position && height   ? "agree"
-                    : position || height ? "partly"
-                                         : "disagree",
-                    std::string("peak position ") + (position ? "within" : "outside") +
-                        " N_r = 200–400 (interior maximum), height " + (height ? "within" : "outside") +
-                        " a factor 2 of 7; the maximum is " +
-                        (std::isfinite(above) ? fmt(above, 2) + " σ" : std::string("(no error estimate)")) +
-                        " above the base case");
+      // The peak's verdict, for Q_p and for the paper's width x thickness reading.
+      const auto peak_row = [&](Estimate Point::*ratio, const std::string& figure) {
+        const auto peak = std::max_element(pts.begin(), pts.end(), [&](const Point& a, const Point& b) {
+          return (a.*ratio).mean < (b.*ratio).mean;
+        });
+        const std::string ours = "maximum " + fmt((*peak).*ratio) + " at N_r = " + fmt(peak->x);
+        std::string v;
+        if (max_x < 300) {
+          v = verdict("not testable",
+                      "the sweep stops at N_r = " + fmt(max_x) +
+                          " < 300, so a peak near 300 cannot be seen; the ratio at the largest N_r is " +
+                          fmt(pts.back().*ratio));
+        } else {
+          const bool interior = &*peak != &pts.back();
+          const bool position = interior && peak->x >= 200 && peak->x <= 400;
+          const Estimate top = (*peak).*ratio;
+          const bool height = top.mean >= 3.5 && top.mean <= 14;
+          const double above = top.err > 0 ? (top.mean - 1) / top.err : NAN;
+          v = verdict(position && height   ? "agree"
+                      : position || height ? "partly"
+                                           : "disagree",
+                      std::string("peak position ") + (position ? "within" : "outside") +
+                          " N_r = 200–400 (interior maximum), height " + (height ? "within" : "outside") +
+                          " a factor 2 of 7; the maximum is " +
+                          (std::isfinite(above) ? fmt(above, 2) + " σ" : std::string("(no error estimate)")) +
+                          " above the base case");
+        }
+        t.rows.push_back({figure, "non-monotonic, peak near N_r ≈ 300 at ≈ 7× the base flow rate", ours, v});
+      };
+      peak_row(&Point::ratio, "Fig. 2");
+      if (std::all_of(pts.begin(), pts.end(),
+                      [](const Point& p) { return std::isfinite(p.layer_ratio.mean); })) {
+        peak_row(&Point::layer_ratio, "Fig. 2, layer read as solid");
       }
-      t.rows.push_back({"Fig. 2", "non-monotonic, peak near N_r ≈ 300 at ≈ 7× the base flow rate", ours, v});
       // Below the peak the paper's flow rate rises with N_r.
       std::vector<Point> rising;
       for (const auto& p : pts) {

@@ -217,6 +217,11 @@ TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   EXPECT_NE(md.substr(row100, md.find('\n', row100) - row100).find("| " + layer.str() + " ± "),
             std::string::npos)
       << layer.str();
+  // ... and its own peak verdict in the comparison with the paper (below N_r = 300: not testable).
+  const auto layer_peak = md.find("| Fig. 2, layer read as solid | non-monotonic, peak near N_r ≈ 300");
+  ASSERT_NE(layer_peak, std::string::npos);
+  EXPECT_NE(md.substr(layer_peak, md.find('\n', layer_peak) - layer_peak).find("not testable"),
+            std::string::npos);
 }
 
 TEST_F(TinySweep, HtmlIsSelfContainedAndEmbedsTheSameImages) {
