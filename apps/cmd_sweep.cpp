@@ -1,6 +1,7 @@
 // powderflow sweep: one scene, one key varied; every case run (resumable),
 // analysed and gathered into report.html / report.md. Layout: apps/sweep/sweep.h.
 #include <boost/program_options.hpp>
+#include <filesystem>
 #include <iostream>
 #include <thread>
 
@@ -16,7 +17,7 @@ namespace powderflow::apps {
 int cmd_sweep(const Args& args) {
   po::options_description opts(
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... [--with KEY2=w1,w2,...] --out DIR\n"
-      "  [--set key=value ...] [--threads N] [--jobs J]\n"
+      "  [--set key=value ...] [--threads N] [--jobs J] [--only v1,v2]\n"
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
@@ -24,7 +25,7 @@ int cmd_sweep(const Args& args) {
       "the\n"
       "  next session or machine in DIR/case_*/carry, a few MB per case)\n"
       "A rerun with the same arguments skips finished cases and continues an interrupted one");
-  std::string scene_path, vary, out, ingest;
+  std::string scene_path, vary, out, ingest, only;
   std::vector<std::string> overrides, with;
   int threads = 1, jobs = 1;
   opts.add_options()("help,h", "this help")("scene", po::value(&scene_path), "scene file")(
@@ -38,7 +39,10 @@ int cmd_sweep(const Args& args) {
       "cases run side by side (each with --threads threads; results do not depend on it)")(
       "liggghts", "export every case as a LIGGGHTS deck (settled in our engine) instead of running it")(
       "ingest", po::value(&ingest), "sweep folder made with --liggghts whose dumps to analyse")(
-      "park", "stop point: write each case's checkpoint and segment analysis into case/carry (no run)");
+      "park", "stop point: write each case's checkpoint and segment analysis into case/carry (no run)")(
+      "only", po::value(&only),
+      "run only these values of --vary this time, e.g. 100,300 (the others keep their state; the report "
+      "waits until every case is finished)");
   const auto parsed = parse_options(args, opts, "scene", 1);
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
@@ -69,6 +73,14 @@ int cmd_sweep(const Args& args) {
     plan.out = out;
   }
   const auto cases = sweep::make_cases(plan);  // validates every case's scene before any work
+  std::vector<sweep::Case> selected = cases;
+  if (!only.empty()) {
+    if (!ingest.empty() || vm.count("park") || vm.count("liggghts")) {
+      throw std::runtime_error(
+          "--only selects cases to run: it does not go with --ingest, --park or --liggghts");
+    }
+    selected = sweep::select_cases(plan, cases, only);
+  }
   if (!ingest.empty()) {
     sweep::ingest_liggghts_cases(plan, cases);
   } else {
@@ -88,7 +100,18 @@ int cmd_sweep(const Args& args) {
                 << "then: powderflow sweep --ingest " << plan.out.string() << "\n";
       return 0;
     }
-    sweep::run_cases(plan, cases, threads, jobs);
+    sweep::run_cases(plan, selected, threads, jobs);
+    std::string unfinished;
+    for (const auto& c : cases) {
+      if (!only.empty() && !std::filesystem::exists(c.dir / "analysis" / "summary.json")) {
+        unfinished += " " + c.value_text;
+      }
+    }
+    if (!unfinished.empty()) {
+      std::cout << "no report yet: " << plan.vary.key << " =" << unfinished
+                << " not finished (the same command without --only runs them)\n";
+      return 0;
+    }
   }
   sweep::write_report(plan, cases);
   std::cout << "report: " << (plan.out / "report.html").string() << " and "

@@ -510,6 +510,25 @@ void run_case(const Plan& plan, const Case& c, int threads, int jobs) {
 
 }  // namespace
 
+std::vector<Case> select_cases(const Plan& plan, const std::vector<Case>& cases, const std::string& only) {
+  const Vary wanted = parse_vary(plan.vary.key + "=" + only, "--only");
+  for (std::size_t k = 0; k < wanted.values.size(); ++k) {
+    if (std::find(plan.vary.values.begin(), plan.vary.values.end(), wanted.values[k]) ==
+        plan.vary.values.end()) {
+      std::string known;
+      for (const auto& v : plan.vary.value_texts) known += (known.empty() ? "" : ",") + v;
+      throw std::runtime_error("--only: " + wanted.value_texts[k] + " is not a value of --vary " +
+                               plan.vary.key + "=" + known);
+    }
+  }
+  std::vector<Case> out;
+  for (const auto& c : cases) {
+    if (std::find(wanted.values.begin(), wanted.values.end(), c.value) != wanted.values.end())
+      out.push_back(c);
+  }
+  return out;
+}
+
 void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, int jobs) {
   const std::size_t workers = std::min<std::size_t>(std::max(jobs, 1), cases.size());
   // A failed case does not stop the others (hours of independent work); the

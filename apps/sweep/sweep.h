@@ -49,6 +49,11 @@ struct Case {
   io::Scene scene;
 };
 
+// The cases named by `only` ("v1,v2", values of plan.vary, in any spelling of
+// the number), in plan order. Throws naming an item that is not a number or
+// not one of the plan's values.
+std::vector<Case> select_cases(const Plan& plan, const std::vector<Case>& cases, const std::string& only);
+
 // Throws unless every --with has as many values as --vary and no key is given twice.
 void check_with(const Plan& plan);
 

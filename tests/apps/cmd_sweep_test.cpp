@@ -517,6 +517,39 @@ TEST(SweepArguments, BadVaryIsAClearError) {
   expect_clear_errors(dir, cases, [](const std::string& vary) { return kScene + " --vary " + vary; });
 }
 
+TEST(SweepArguments, BadOnlyIsAClearError) {
+  const fs::path dir = scratch("bad_only");
+  const std::map<std::string, std::string> cases = {
+      {"50", "--only: 50 is not a value of --vary lubricant.number_ratio=0,100"},
+      {"100,x", "--only lubricant.number_ratio: 'x' is not a number"},
+      {"100,100", "value 100 given twice"},
+      {"100 --park", "--only selects cases to run: it does not go with --ingest, --park or --liggghts"},
+  };
+  expect_clear_errors(dir, cases, [](const std::string& only) {
+    return kScene + " --vary lubricant.number_ratio=0,100 --only " + only;
+  });
+}
+
+// --only runs the named cases of the plan and leaves the others as they are;
+// the report waits for every case, and the plain command then runs the rest.
+TEST(Sweep, OnlyRunsTheNamedCasesAndTheReportWaitsForTheRest) {
+  const fs::path dir = scratch("only"), out = dir / "out";
+  const std::string args = kScene + " --vary lubricant.number_ratio=0,100 --out " + out.string() + kShort;
+  ASSERT_EQ(sweep(args + " --only 1e2", dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  EXPECT_TRUE(fs::exists(out / kCase100 / "analysis" / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / kCase0 / "run.h5"));
+  EXPECT_FALSE(fs::exists(out / "report.md"));
+  EXPECT_NE(read_text(dir / "log1.txt").find("no report yet: lubricant.number_ratio = 0 not finished"),
+            std::string::npos)
+      << read_text(dir / "log1.txt");
+
+  ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
+  const std::string log = read_text(out / "sweep.log");
+  EXPECT_NE(log.find(kCase100 + ": skipped"), std::string::npos) << log;
+  EXPECT_NE(log.find(kCase0 + ": analysed"), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+}
+
 TEST(SweepArguments, BadWithIsAClearError) {
   const fs::path dir = scratch("bad_with");
   const std::string vary = " --vary cohesion.bulk-lubricant=1000,2000";
