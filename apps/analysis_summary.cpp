@@ -262,9 +262,12 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
                           "phi_reference", "surface_velocity", "mean_velocity_bulk"}) {
     fl[key] = est(key);
   }
-  // The paper's width x thickness reading (analysis::FlowResult::layer_flow_rate);
-  // analyses made before it have no column.
-  if (table.has("flow_rate_layer")) fl["flow_rate_layer"] = est("flow_rate_layer");
+  // The paper's width x thickness reading (analysis::FlowResult::layer_flow_rate),
+  // only where every instant has it: a merge with segments analysed before it
+  // would otherwise average it over another window than Q_p's.
+  const bool layer = table.has("flow_rate_layer") && !table.values.empty() &&
+                     table.estimate("flow_rate_layer").n == static_cast<std::int64_t>(table.values.size());
+  if (layer) fl["flow_rate_layer"] = est("flow_rate_layer");
   if (table.has("slip_velocity")) {
     fl["slip_velocity"] = est("slip_velocity");
     const double v_s = table.estimate("surface_velocity").mean;
@@ -337,7 +340,7 @@ void add_summary_estimates(io::Json& summary, const InstantTable& table,
       r["std_error"] = std::abs(ratio) * std::hypot(q.std_error / q.mean, q0->second / q0->first);
     };
     ratio_to_reference("flow_rate_bulk", "flow_rate_ratio", true);
-    if (table.has("flow_rate_layer")) ratio_to_reference("flow_rate_layer", "flow_rate_layer_ratio", false);
+    if (layer) ratio_to_reference("flow_rate_layer", "flow_rate_layer_ratio", false);
   }
 }
 

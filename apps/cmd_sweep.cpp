@@ -101,13 +101,11 @@ int cmd_sweep(const Args& args) {
       return 0;
     }
     sweep::run_cases(plan, selected, threads, jobs);
-    std::string unfinished;
+    std::string unfinished;  // only --only can leave cases unrun
     for (const auto& c : cases) {
-      if (!only.empty() && !std::filesystem::exists(c.dir / "analysis" / "summary.json")) {
-        unfinished += " " + c.value_text;
-      }
+      if (!std::filesystem::exists(c.dir / "analysis" / "summary.json")) unfinished += " " + c.value_text;
     }
-    if (!unfinished.empty()) {
+    if (!only.empty() && !unfinished.empty()) {
       std::cout << "no report yet: " << plan.vary.key << " =" << unfinished
                 << " not finished (the same command without --only runs them)\n";
       return 0;

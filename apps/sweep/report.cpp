@@ -471,8 +471,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
         "⟨Q_p⟩ is the bulk's solid volume flux, L_y ∫ φ_p v_x dz. The layer-as-solid ratio is the paper's "
         "\"width × thickness\" reading, L_y ∫ v_x dz from the layer bottom to the free surface against the "
         "same for the base case: it counts the layer as solid, so it grows when the layer dilates at the "
-        "same "
-        "velocities (\"–\": an analysis made before it).");
+        "same velocities (\"–\": not in every instant of the case's analysis).");
     std::string drifting;
     for (const auto& r : results) {
       for (const char* key : {"flow_rate_bulk", "n_pl"}) {

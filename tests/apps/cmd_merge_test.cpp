@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <functional>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "io/json.h"
@@ -223,6 +225,35 @@ TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
   EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg1_a") + " -o " + path("merged"), log), 1);
   EXPECT_NE(read_text(log).find("exists; pass --force"), std::string::npos) << read_text(log);
   EXPECT_EQ(read_text(dir / "merged" / "summary.json"), before) << "an existing output is never touched";
+  // A segment analysed before the layer-as-solid flow rate existed (its column
+  // dropped here): the merge leaves that reading out rather than average it
+  // over another window than Q_p's, and keeps everything else.
+  fs::copy(dir / "part_a", dir / "part_old", fs::copy_options::recursive);
+  {
+    std::ifstream in(dir / "part_a" / "instants.csv");
+    std::ofstream out(dir / "part_old" / "instants.csv");
+    std::string line;
+    std::optional<std::size_t> drop;
+    while (std::getline(in, line)) {
+      std::vector<std::string> cells;
+      std::stringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+      if (!drop) drop = std::find(cells.begin(), cells.end(), "flow_rate_layer") - cells.begin();
+      ASSERT_LT(*drop, cells.size()) << "instants.csv has no flow_rate_layer column";
+      cells.erase(cells.begin() + static_cast<std::ptrdiff_t>(*drop));
+      for (std::size_t c = 0; c < cells.size(); ++c) out << (c ? "," : "") << cells[c];
+      out << "\n";
+    }
+  }
+  ASSERT_EQ(powderflow("merge " + path("seg2_a") + " " + path("part_old") + " " + path("seg1_a") + " -o " +
+                           path("merged_old"),
+                       log),
+            0)
+      << read_text(log);
+  const io::Json mo = summary(dir / "merged_old");
+  ASSERT_NE(m.find("flow")->find("flow_rate_layer"), nullptr);
+  EXPECT_EQ(mo.find("flow")->find("flow_rate_layer"), nullptr);
+  EXPECT_EQ(mo.find("flow")->find("flow_rate_bulk")->dump(), m.find("flow")->find("flow_rate_bulk")->dump());
   fs::remove(dir / "part_a" / "instants.csv");
   EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg1_a") + " -o " + path("old"), log), 1);
   EXPECT_NE(read_text(log).find("instants.csv: missing"), std::string::npos) << read_text(log);
