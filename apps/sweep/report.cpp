@@ -400,6 +400,9 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     if (results[k].c->value == 0) base = k;
   }
   const std::vector<Point> pts = points_of(results, base);
+  // The layer-as-solid reading is shown only when every case's analysis has it.
+  const bool layer_reading =
+      std::all_of(pts.begin(), pts.end(), [](const Point& p) { return std::isfinite(p.layer_ratio.mean); });
   const fs::path fig_dir = plan.out / "figures";
   fs::create_directories(fig_dir);
 
@@ -584,18 +587,17 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
       ch.title = "<Q_p>/<Q_p0> vs " + x_name;
       ch.y_label = "<Q_p>/<Q_p0>";
       ch.series.push_back(series("Q_p/Q_p0 (solid flux)", pts, &Point::ratio));
-      const bool layer = std::all_of(pts.begin(), pts.end(),
-                                     [](const Point& p) { return std::isfinite(p.layer_ratio.mean); });
-      if (layer) {
+      if (layer_reading) {
         ch.series.push_back(series("layer read as solid", pts, &Point::layer_ratio));
         ch.legend = true;
       }
       chart(ch, "fig2_flow_rate_ratio.png",
             "Fig. 2: mean bulk flow rate normalised by the " + x_name + " = 0 case, with standard errors" +
-                (layer ? std::string(": the bulk's solid flux, and the paper's width × thickness reading, "
-                                     "L_y ∫ v_x dz over the flowing layer as if it were solid (it grows when "
-                                     "the layer dilates; docs/analysis.md).")
-                       : std::string(".")));
+                (layer_reading
+                     ? std::string(": the bulk's solid flux, and the paper's width × thickness reading, "
+                                   "L_y ∫ v_x dz over the flowing layer as if it were solid (it grows when "
+                                   "the layer dilates; docs/analysis.md).")
+                     : std::string(".")));
     } else {
       ch.title = "<Q_p> vs " + x_name;
       ch.y_label = "<Q_p> (d_p^3/tau)";
@@ -839,10 +841,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
         t.rows.push_back({figure, "non-monotonic, peak near N_r ≈ 300 at ≈ 7× the base flow rate", ours, v});
       };
       peak_row(&Point::ratio, "Fig. 2");
-      if (std::all_of(pts.begin(), pts.end(),
-                      [](const Point& p) { return std::isfinite(p.layer_ratio.mean); })) {
-        peak_row(&Point::layer_ratio, "Fig. 2, layer read as solid");
-      }
+      if (layer_reading) peak_row(&Point::layer_ratio, "Fig. 2, layer read as solid");
       // Below the peak the paper's flow rate rises with N_r.
       std::vector<Point> rising;
       for (const auto& p : pts) {
