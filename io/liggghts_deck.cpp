@@ -23,7 +23,10 @@ template <class Get>
 std::string type_pair_matrix(Get get) {
   std::string s = std::to_string(kNumSpecies);
   for (int a = 0; a < kNumSpecies; ++a) {
-    for (int b = 0; b < kNumSpecies; ++b) s += " " + num(get(a, b));
+    for (int b = 0; b < kNumSpecies; ++b) {
+      s += ' ';  // two appends, not " " + num(): GCC 12 warns falsely (-Wrestrict, bug 105329) on that
+      s += num(get(a, b));
+    }
   }
   return s;
 }
