@@ -24,7 +24,8 @@ int cmd_sweep(const Args& args) {
       "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after stopping a sweep: carry its cases to "
       "the\n"
       "  next session or machine in DIR/case_*/carry, a few MB per case)\n"
-      "A rerun with the same arguments skips finished cases and continues an interrupted one");
+      "A rerun with the same arguments skips finished cases and continues an interrupted one;\n"
+      "a rerun with more --vary values adds their cases to the sweep");
   std::string scene_path, vary, out, ingest, only;
   std::vector<std::string> overrides, with;
   int threads = 1, jobs = 1;
@@ -84,7 +85,12 @@ int cmd_sweep(const Args& args) {
   if (!ingest.empty()) {
     sweep::ingest_liggghts_cases(plan, cases);
   } else {
-    sweep::write_plan(plan);
+    const auto added = sweep::write_plan(plan);
+    if (!added.empty()) {
+      std::string list;
+      for (const auto& v : added) list += (list.empty() ? "" : ",") + v;
+      sweep::log_line(plan.out, "plan: " + plan.vary.key + " = " + list + " added to the sweep");
+    }
     if (vm.count("park")) {
       sweep::park_cases(plan, cases);
       std::cout << "parked: commit " << plan.out.string()

@@ -296,6 +296,8 @@ std::vector<Case> make_cases(const Plan& plan) {
   return cases;
 }
 
+namespace {
+
 // The run's length (run.duration, run.after_steady) may change between two
 // sweeps into one folder: finished cases are then lengthened, not refused.
 bool sets_run_length(const std::string& override_text) {
@@ -326,19 +328,58 @@ io::Json plan_json(const Plan& plan, bool with_run_length) {
   return j;
 }
 
-void write_plan(const Plan& plan) {
+// The plan with its values (and their companions) left out: what a sweep that
+// adds values to a folder's plan must share with it.
+io::Json plan_without_values(const Plan& plan) {
+  Plan bare = plan;
+  bare.vary.value_texts.clear();
+  for (auto& w : bare.with) w.value_texts.clear();
+  return plan_json(bare, false);
+}
+
+// The value texts of `now` that `old` lacks, when `now` keeps every case of
+// `old` (same folder name, same companions); nullopt when it does not.
+std::optional<std::vector<std::string>> added_values(const Plan& old, const Plan& now) {
+  if (plan_without_values(old).dump() != plan_without_values(now).dump()) return std::nullopt;
+  const auto companions = [](const Plan& p, std::size_t k) {
+    std::vector<std::string> texts;
+    for (const auto& w : p.with) texts.push_back(w.value_texts[k]);
+    return texts;
+  };
+  const auto& now_texts = now.vary.value_texts;
+  for (std::size_t k = 0; k < old.vary.value_texts.size(); ++k) {
+    const auto it = std::find(now_texts.begin(), now_texts.end(), old.vary.value_texts[k]);
+    if (it == now_texts.end() || companions(now, it - now_texts.begin()) != companions(old, k))
+      return std::nullopt;
+  }
+  std::vector<std::string> added;
+  for (const auto& v : now_texts) {
+    if (std::find(old.vary.value_texts.begin(), old.vary.value_texts.end(), v) == old.vary.value_texts.end())
+      added.push_back(v);
+  }
+  return added;
+}
+
+}  // namespace
+
+std::vector<std::string> write_plan(const Plan& plan) {
   const fs::path path = plan.out / "sweep.json";
+  std::vector<std::string> added;
   if (fs::exists(path)) {
     Plan old = read_plan(plan.out);
     old.out = plan.out;
-    if (plan_json(old, false).dump() != plan_json(plan, false).dump()) {
-      throw std::runtime_error(path.string() +
-                               " holds another sweep (scene, --vary or --set differ; only run.duration and "
-                               "run.after_steady may change); use a new --out folder");
+    const auto extension = added_values(old, plan);
+    if (!extension) {
+      throw std::runtime_error(
+          path.string() +
+          " holds another sweep (scene, --vary or --set differ: --vary may gain values, and "
+          "only run.duration and run.after_steady may change); use a new --out folder");
     }
+    added = *extension;
   }
   fs::create_directories(plan.out);
   write_text(path, plan_json(plan, true).dump());
+  return added;
 }
 
 Plan read_plan(const fs::path& out) {

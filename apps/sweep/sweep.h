@@ -60,9 +60,11 @@ void check_with(const Plan& plan);
 // Reads (and so validates) every case's scene.
 std::vector<Case> make_cases(const Plan& plan);
 
-// DIR/sweep.json: written by a new sweep, read back by --ingest. Refuses a
-// folder holding a different plan (another scene, key, values or overrides).
-void write_plan(const Plan& plan);
+// DIR/sweep.json: written by a new sweep, read back by --ingest. A plan may add
+// values to the folder's (its cases are kept); it refuses a folder holding a
+// different plan (another scene, key or overrides, or a planned case dropped or
+// given other companions). Returns the values added to the folder's plan.
+std::vector<std::string> write_plan(const Plan& plan);
 Plan read_plan(const std::filesystem::path& out);
 
 // Appends "UTC-time case: message" to DIR/sweep.log and echoes it to stderr.

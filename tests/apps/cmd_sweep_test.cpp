@@ -550,6 +550,33 @@ TEST(Sweep, OnlyRunsTheNamedCasesAndTheReportWaitsForTheRest) {
   EXPECT_TRUE(fs::exists(out / "report.md"));
 }
 
+// A value added to a finished sweep's --vary joins it: the old case is
+// skipped, the new one runs, and the report gains it. Dropping a planned value
+// is another sweep.
+TEST(Sweep, AnAddedValueJoinsAFinishedSweep) {
+  const fs::path dir = scratch("added"), out = dir / "out";
+  const std::string base = kScene + " --out " + out.string() + kShort;
+  ASSERT_EQ(sweep(base + " --vary lubricant.number_ratio=0", dir / "log1.txt"), 0)
+      << read_text(dir / "log1.txt");
+  ASSERT_TRUE(fs::exists(out / "report.md"));
+  EXPECT_EQ(read_text(out / "report.md").find("fig3_snapshot_100.png"), std::string::npos);
+
+  ASSERT_EQ(sweep(base + " --vary lubricant.number_ratio=0,100", dir / "log2.txt"), 0)
+      << read_text(dir / "log2.txt");
+  const std::string log = read_text(dir / "log2.txt");
+  EXPECT_NE(log.find("plan: lubricant.number_ratio = 100 added to the sweep"), std::string::npos) << log;
+  EXPECT_NE(log.find(kCase0 + ": skipped"), std::string::npos) << log;
+  EXPECT_NE(log.find(kCase100 + ": running"), std::string::npos) << log;
+  EXPECT_NE(read_text(out / "report.md").find("fig3_snapshot_100.png"), std::string::npos);
+  EXPECT_NE(read_text(out / "sweep.json").find("\"100\""), std::string::npos);
+
+  EXPECT_EQ(sweep(base + " --vary lubricant.number_ratio=100", dir / "log3.txt"), 1);
+  EXPECT_NE(read_text(dir / "log3.txt").find("holds another sweep"), std::string::npos)
+      << read_text(dir / "log3.txt");
+  EXPECT_NE(read_text(out / "sweep.json").find("\"0\""), std::string::npos)
+      << "a refused plan leaves the folder's";
+}
+
 TEST(SweepArguments, BadWithIsAClearError) {
   const fs::path dir = scratch("bad_with");
   const std::string vary = " --vary cohesion.bulk-lubricant=1000,2000";
