@@ -1,11 +1,9 @@
 #include <omp.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -15,6 +13,7 @@
 
 #include "apps/command_line.h"
 #include "apps/commands.h"
+#include "apps/stop_signal.h"
 #include "io/scene.h"
 #include "sim/chute_run.h"
 #include "sim/memory_estimate.h"
@@ -129,21 +128,6 @@ void refuse_if_too_large(const io::Scene& scene) {
   throw std::runtime_error(msg.str());
 }
 
-// SIGINT / SIGTERM: the run stops at its next output frame, writes it with a
-// checkpoint and exits 128 + signal; a second signal kills at once (the
-// default action, restored by the first).
-std::atomic<bool> g_stop{false};
-std::atomic<int> g_signal{0};
-
-void on_stop_signal(int signo) {
-  g_signal.store(signo);
-  g_stop.store(true);
-  std::signal(signo, SIG_DFL);
-  static const char msg[] =
-      "\npowderflow run: stopping at the next frame, with a checkpoint; signal again to kill now\n";
-  [[maybe_unused]] const auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
-}
-
 }  // namespace
 
 int cmd_run(const Args& args) {
@@ -181,9 +165,8 @@ int cmd_run(const Args& args) {
     }
   }
 
-  options.stop = &g_stop;
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  options.stop = stop_on_signals(
+      "\npowderflow run: stopping at the next frame, with a checkpoint; signal again to kill now\n");
 
   sim::RunSummary summary;
   try {
@@ -220,9 +203,9 @@ int cmd_run(const Args& args) {
   bar.end_line();
   print_summary(summary, options.output);
   if (summary.stopped) {
-    std::cerr << "powderflow run: stopped by signal " << g_signal.load() << " at t = " << summary.final_time
+    std::cerr << "powderflow run: stopped by signal " << stop_signal() << " at t = " << summary.final_time
               << " tau; continue with powderflow run --restart " << options.output << "\n";
-    return 128 + g_signal.load();
+    return 128 + stop_signal();
   }
   return 0;
 }

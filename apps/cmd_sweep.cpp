@@ -7,6 +7,7 @@
 
 #include "apps/command_line.h"
 #include "apps/commands.h"
+#include "apps/stop_signal.h"
 #include "apps/sweep/report.h"
 #include "apps/sweep/sweep.h"
 
@@ -21,9 +22,11 @@ int cmd_sweep(const Args& args) {
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
-      "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after stopping a sweep: carry its cases to "
+      "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after a sweep was killed: carry its cases "
+      "to "
       "the\n"
       "  next session or machine in DIR/case_*/carry, a few MB per case)\n"
+      "SIGINT or SIGTERM stops the running cases at their next frame and parks them (the same carry);\n"
       "A rerun with the same arguments skips finished cases and continues an interrupted one;\n"
       "a rerun with more --vary values adds their cases to the sweep");
   std::string scene_path, vary, out, ingest, only;
@@ -106,7 +109,15 @@ int cmd_sweep(const Args& args) {
                 << "then: powderflow sweep --ingest " << plan.out.string() << "\n";
       return 0;
     }
-    sweep::run_cases(plan, selected, threads, jobs);
+    const auto* stop = stop_on_signals(
+        "\npowderflow sweep: stopping each running case at its next frame and parking it; signal again to "
+        "kill now\n");
+    if (!sweep::run_cases(plan, selected, threads, jobs, stop)) {
+      std::cout << "stopped by signal " << stop_signal() << ": the running cases are parked; commit "
+                << plan.out.string() << "/case_*/carry and scene.ini;\n"
+                << "the same sweep command continues them (here or on another machine)\n";
+      return 128 + stop_signal();
+    }
     std::string unfinished;  // only --only can leave cases unrun
     for (const auto& c : cases) {
       if (!std::filesystem::exists(c.dir / "analysis" / "summary.json")) unfinished += " " + c.value_text;

@@ -427,8 +427,10 @@ void log_line(const fs::path& out, const std::string& message) {
 
 namespace {
 
-// One case: run (or continue, or skip when finished) and analyse it.
-void run_case(const Plan& plan, const Case& c, int threads, int jobs) {
+// One case: run (or continue, or skip when finished) and analyse it. Returns
+// false when `stop` ended its run early (at a frame, with a checkpoint): then
+// it is not analysed.
+bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std::atomic<bool>* stop) {
   const std::string name = c.dir.filename().string();
   fs::create_directories(c.dir);
   write_text(c.dir / "scene.ini", io::to_ini(c.scene));
@@ -436,7 +438,7 @@ void run_case(const Plan& plan, const Case& c, int threads, int jobs) {
   TrajectoryInfo before = inspect_trajectory(traj, c.scene);
   if (before.state == TrajectoryState::kComplete && analysed(c)) {
     log_line(plan.out, name + ": skipped (finished: trajectory complete, analysis present)");
-    return;
+    return true;
   }
   // No trajectory on this machine, but a carried checkpoint: continue from it
   // into a new segment (or, if it is already the end, only merge).
@@ -467,7 +469,7 @@ void run_case(const Plan& plan, const Case& c, int threads, int jobs) {
         log_line(plan.out, name + ": skipped (finished: carried to t = " + number_text(carried.last_time) +
                                " tau, analysis present)");
       }
-      return;
+      return true;
     }
     if (carried.state != TrajectoryState::kContinuable) {
       // The reader's own message says why (not HDF5, not a trajectory, ...).
@@ -485,6 +487,7 @@ void run_case(const Plan& plan, const Case& c, int threads, int jobs) {
     sim::RunOptions options;
     options.output = traj.string();
     options.progress = progress_printer(name);
+    options.stop = stop;
     const auto t0 = std::chrono::steady_clock::now();
     sim::RunSummary s;
     // The case's length, not the stored one: a longer window lengthens the run.
@@ -510,6 +513,11 @@ void run_case(const Plan& plan, const Case& c, int threads, int jobs) {
       options.overwrite = true;  // a missing file, or one killed before its first checkpoint
       s = sim::run_chute(c.scene, options);
       run["action"] = "ran";
+    }
+    if (s.stopped) {
+      log_line(plan.out, name + ": stopped at t = " + number_text(s.final_time) + " tau after " +
+                             number_text(std::round(seconds_since(t0))) + " s");
+      return false;
     }
     run["wall_seconds"] = seconds_since(t0);
     run["particle_steps_per_second"] = s.particle_steps_per_second;
@@ -547,6 +555,7 @@ void run_case(const Plan& plan, const Case& c, int threads, int jobs) {
   }
   write_case_info(c, plan, run, steady_time.has_value(), steady_time.value_or(half), rule);
   log_line(plan.out, name + ": analysed");
+  return true;
 }
 
 }  // namespace
@@ -570,18 +579,24 @@ std::vector<Case> select_cases(const Plan& plan, const std::vector<Case>& cases,
   return out;
 }
 
-void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, int jobs) {
+bool run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, int jobs,
+               const std::atomic<bool>* stop) {
   const std::size_t workers = std::min<std::size_t>(std::max(jobs, 1), cases.size());
   // A failed case does not stop the others (hours of independent work); the
   // failures are reported together once every case has been tried.
   std::vector<std::exception_ptr> errors(cases.size());
   std::vector<std::string> messages(cases.size());
+  std::vector<char> stopped(cases.size(), 0), not_started(cases.size(), 0);
   std::atomic<std::size_t> next{0};
   auto work = [&] {
     omp_set_num_threads(threads);  // per thread: each case's engine gets `threads`
     for (std::size_t k = next++; k < cases.size(); k = next++) {
+      if (stop != nullptr && stop->load()) {
+        not_started[k] = 1;
+        continue;
+      }
       try {
-        run_case(plan, cases[k], threads, jobs);
+        stopped[k] = run_case(plan, cases[k], threads, jobs, stop) ? 0 : 1;
       } catch (const std::exception& e) {
         errors[k] = std::current_exception();
         messages[k] = e.what();
@@ -600,6 +615,15 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, in
     for (std::size_t w = 0; w < workers; ++w) pool.emplace_back(work);
     for (auto& t : pool) t.join();
   }
+  std::vector<Case> to_park;
+  std::string waiting;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    if (stopped[k]) to_park.push_back(cases[k]);
+    if (not_started[k]) waiting += " " + cases[k].dir.filename().string();
+  }
+  if (!waiting.empty()) log_line(plan.out, "stopped before starting:" + waiting);
+  // A stopped case is left as --park leaves it: portable, continued by the same command.
+  park_cases(plan, to_park);
   std::vector<std::size_t> failed;
   for (std::size_t k = 0; k < cases.size(); ++k) {
     if (errors[k]) failed.push_back(k);
@@ -612,6 +636,7 @@ void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, in
       message += "\n  " + cases[k].dir.filename().string() + ": " + messages[k];
     throw std::runtime_error(message);
   }
+  return to_park.empty() && waiting.empty();
 }
 
 void park_cases(const Plan& plan, const std::vector<Case>& cases) {

@@ -12,6 +12,7 @@
 //   DIR/report.html, DIR/report.md (+ DIR/figures/)
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -74,8 +75,11 @@ void log_line(const std::filesystem::path& out, const std::string& message);
 // and analyses it. threads: OpenMP threads per case; jobs: cases run side by
 // side (each its own engine; the results do not depend on it). A failed case
 // is logged and the others go on; then its error is thrown (several: one
-// message naming each case).
-void run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, int jobs = 1);
+// message naming each case). Once `stop` is set (a signal) no case starts, and
+// the running ones stop at their next frame and are parked (park_cases).
+// Returns false if it stopped so.
+bool run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, int jobs = 1,
+               const std::atomic<bool>* stop = nullptr);
 
 // --park: makes every case portable for the next session or machine: for a case
 // with a trajectory here, its last checkpoint goes to case/carry/checkpoint.h5

@@ -389,6 +389,87 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
       << read_text(dir / "log8.txt");
 }
 
+// SIGTERM to a sweep: the running case stops at its next frame and is parked
+// as --park parks it (no frame lost: the carried checkpoint is the last frame
+// written), the next case does not start, and the sweep exits 128 + 15. The
+// same command continues it to exactly the analysis of the case run at once.
+TEST(Sweep, ASignalledSweepParksItsRunningCase) {
+  const fs::path dir = scratch("signal"), out = dir / "out";
+  const WindowSweeps w(dir);
+  const std::string plan = kScene + " --vary lubricant.number_ratio=0,10" + kShort +
+                           " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set "
+                           "run.steady_blocks=1 --out " +
+                           out.string() + " --set run.duration=1000";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string("exec ") + POWDERFLOW_BINARY + " sweep " + plan +
+                            " --set run.after_steady=1000 > " + (dir / "first.txt").string() + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Signal once the steady window has frames (so the parked segment carries an analysis).
+  bool running = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!running && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      const io::H5mdReader r((out / kCase0 / "run.h5").string());
+      running = r.has_checkpoint() && r.num_frames() >= 5;
+    } catch (const std::exception&) {
+      // not created or not flushed yet
+    }
+  }
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(running) << read_text(dir / "first.txt");
+  ASSERT_TRUE(WIFEXITED(status)) << "killed instead of stopping:\n" << read_text(dir / "first.txt");
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << read_text(dir / "first.txt");
+  const std::string log = read_text(out / "sweep.log");
+  EXPECT_NE(log.find(kCase0 + ": stopped at t = "), std::string::npos) << log;
+  EXPECT_NE(log.find(kCase0 + ": parked at t = "), std::string::npos) << log;
+  EXPECT_NE(log.find("stopped before starting: case_lubricant.number_ratio=10"), std::string::npos) << log;
+  EXPECT_EQ(log.find("case_lubricant.number_ratio=10: running"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out / "report.md"));
+  EXPECT_FALSE(fs::exists(out / kCase0 / "run.h5"));
+  const fs::path carried = out / kCase0 / "carry" / "checkpoint.h5";
+  ASSERT_TRUE(fs::exists(carried));
+  double t_stop = 0;
+  for (const auto& e : fs::directory_iterator(out / kCase0)) {
+    if (e.path().extension() != ".h5") continue;  // the parked segment, segment-STEP.h5
+    const io::H5mdReader segment(e.path().string());
+    t_stop = segment.times().back();
+    EXPECT_EQ(segment.read_checkpoint().frame.step, segment.steps().back())
+        << "a checkpoint at the last frame";
+  }
+  ASSERT_GT(t_stop, 0.0) << "no parked segment";
+  EXPECT_EQ(io::H5mdReader(carried.string()).times().back(), t_stop);
+  bool has_segment_analysis = false;
+  for (const auto& e : fs::directory_iterator(out / kCase0 / "carry")) {
+    has_segment_analysis |= fs::exists(e.path() / "summary.json");
+  }
+  EXPECT_TRUE(has_segment_analysis);
+
+  // Continued to a window that ends after the stop, against the case run at once.
+  std::ostringstream window;
+  window << " --set run.after_steady=" << std::setprecision(17) << 0.005 * std::ceil(t_stop / 0.005 + 2);
+  ASSERT_EQ(sweep(plan + window.str(), dir / "second.txt"), 0) << read_text(dir / "second.txt");
+  EXPECT_NE(read_text(dir / "second.txt").find(kCase0 + ": continuing from carry/checkpoint.h5"),
+            std::string::npos)
+      << read_text(dir / "second.txt");
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+  ASSERT_EQ(sweep(w.base + " --out " + (dir / "once").string() + " --set run.duration=1000" + window.str(),
+                  dir / "third.txt"),
+            0)
+      << read_text(dir / "third.txt");
+  const io::Json continued = summary_of(out / kCase0), once = summary_of(dir / "once" / kCase0);
+  EXPECT_NEAR(at(continued, {"window", "to_time"}), at(once, {"window", "to_time"}), 1e-12);
+  for (const char* section : {"flow", "contacts", "kinetic_energy", "coverage"}) {
+    EXPECT_EQ(continued.find(section)->dump(), once.find(section)->dump()) << section;
+  }
+}
+
 TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   ASSERT_EQ(status_, 0);
   const fs::path dir = scratch("resume"), killed = dir / "out";
