@@ -22,10 +22,8 @@ int cmd_sweep(const Args& args) {
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
-      "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after a sweep was killed: carry its cases "
-      "to "
-      "the\n"
-      "  next session or machine in DIR/case_*/carry, a few MB per case)\n"
+      "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after a sweep was killed: carry its\n"
+      "  cases to the next session or machine in DIR/case_*/carry, a few MB per case)\n"
       "SIGINT or SIGTERM stops the running cases at their next frame and parks them (the same carry);\n"
       "A rerun with the same arguments skips finished cases and continues an interrupted one;\n"
       "a rerun with more --vary values adds their cases to the sweep");
