@@ -102,6 +102,35 @@ std::string decode_base64(const std::string& text) {
   return out;
 }
 
+// Starts `powderflow sweep ARGS` in the background: the sweep itself (exec),
+// not a shell, so that a signal reaches it.
+pid_t start_sweep(const std::string& args, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd =
+        std::string("exec ") + POWDERFLOW_BINARY + " sweep " + args + " > " + log.string() + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+// Waits (up to 60 s) until `ready()` and `traj` holds a checkpoint and `frames` frames.
+bool wait_for_frames(const fs::path& traj, std::size_t frames, const std::function<bool()>& ready) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!ready()) continue;
+    try {
+      const io::H5mdReader r(traj.string());
+      if (r.has_checkpoint() && r.num_frames() >= frames) return true;
+    } catch (const std::exception&) {
+      // not created or not flushed yet
+    }
+  }
+  return false;
+}
+
 const std::string kCase0 = "case_lubricant.number_ratio=0";
 const std::string kCase100 = "case_lubricant.number_ratio=100";
 
@@ -400,26 +429,10 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
                            " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set "
                            "run.steady_blocks=1 --out " +
                            out.string() + " --set run.duration=1000";
-  const pid_t pid = fork();
+  const pid_t pid = start_sweep(plan + " --set run.after_steady=1000", dir / "first.txt");
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string cmd = std::string("exec ") + POWDERFLOW_BINARY + " sweep " + plan +
-                            " --set run.after_steady=1000 > " + (dir / "first.txt").string() + " 2>&1";
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
   // Signal once the steady window has frames (so the parked segment carries an analysis).
-  bool running = false;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!running && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    try {
-      const io::H5mdReader r((out / kCase0 / "run.h5").string());
-      running = r.has_checkpoint() && r.num_frames() >= 5;
-    } catch (const std::exception&) {
-      // not created or not flushed yet
-    }
-  }
+  const bool running = wait_for_frames(out / kCase0 / "run.h5", 5, [] { return true; });
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -474,26 +487,11 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   ASSERT_EQ(status_, 0);
   const fs::path dir = scratch("resume"), killed = dir / "out";
   const std::string args = kScene + " --vary lubricant.number_ratio=0,100 --out " + killed.string() + kShort;
-  const pid_t pid = fork();
+  const pid_t pid = start_sweep(args, dir / "first.txt");
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string cmd = std::string("exec ") + POWDERFLOW_BINARY + " sweep " + args + " > " +
-                            (dir / "first.txt").string() + " 2>&1";
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  bool second_has_checkpoint = false;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!second_has_checkpoint && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (read_text(killed / "sweep.log").find(kCase0 + ": analysed") == std::string::npos) continue;
-    try {
-      const io::H5mdReader r((killed / kCase100 / "run.h5").string());
-      second_has_checkpoint = r.has_checkpoint() && r.num_frames() >= 3;
-    } catch (const std::exception&) {
-      // not created or not flushed yet
-    }
-  }
+  const bool second_has_checkpoint = wait_for_frames(killed / kCase100 / "run.h5", 3, [&] {
+    return read_text(killed / "sweep.log").find(kCase0 + ": analysed") != std::string::npos;
+  });
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
