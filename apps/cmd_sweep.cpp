@@ -22,12 +22,13 @@ int cmd_sweep(const Args& args) {
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
+      "powderflow sweep --status DIR   (where each case stands; runs and writes nothing)\n"
       "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after a sweep was killed: carry its\n"
       "  cases to the next session or machine in DIR/case_*/carry, a few MB per case)\n"
       "SIGINT or SIGTERM stops the running cases at their next frame and parks them (the same carry);\n"
       "A rerun with the same arguments skips finished cases and continues an interrupted one;\n"
       "a rerun with more --vary values adds their cases to the sweep");
-  std::string scene_path, vary, out, ingest, only;
+  std::string scene_path, vary, out, ingest, status, only;
   std::vector<std::string> overrides, with;
   int threads = 1, jobs = 1;
   opts.add_options()("help,h", "this help")("scene", po::value(&scene_path), "scene file")(
@@ -41,6 +42,7 @@ int cmd_sweep(const Args& args) {
       "cases run side by side (each with --threads threads; results do not depend on it)")(
       "liggghts", "export every case as a LIGGGHTS deck (settled in our engine) instead of running it")(
       "ingest", po::value(&ingest), "sweep folder made with --liggghts whose dumps to analyse")(
+      "status", po::value(&status), "sweep folder whose cases' state to print")(
       "park", "stop point: write each case's checkpoint and segment analysis into case/carry (no run)")(
       "only", po::value(&only),
       "run only these values of --vary this time, e.g. 100,300 (the others keep their state; the report "
@@ -57,12 +59,15 @@ int cmd_sweep(const Args& args) {
   }
 
   sweep::Plan plan;
-  if (!ingest.empty()) {
+  if (!ingest.empty() && !status.empty())
+    throw std::runtime_error("give --ingest DIR or --status DIR, not both");
+  if (!ingest.empty() || !status.empty()) {
     if (!scene_path.empty() || !vary.empty() || !with.empty() || !out.empty() || !overrides.empty()) {
       throw std::runtime_error(
-          "--ingest DIR reads the plan from DIR/sweep.json: give no scene, --vary, --with, --out or --set");
+          std::string(ingest.empty() ? "--status" : "--ingest") +
+          " DIR reads the plan from DIR/sweep.json: give no scene, --vary, --with, --out or --set");
     }
-    plan = sweep::read_plan(ingest);
+    plan = sweep::read_plan(ingest.empty() ? status : ingest);
   } else {
     if (scene_path.empty()) throw std::runtime_error("expected a scene file (see --help)");
     if (vary.empty()) throw std::runtime_error("expected --vary KEY=v1,v2,... (see --help)");
@@ -75,6 +80,13 @@ int cmd_sweep(const Args& args) {
     plan.out = out;
   }
   const auto cases = sweep::make_cases(plan);  // validates every case's scene before any work
+  if (!status.empty()) {
+    if (!only.empty() || vm.count("park") || vm.count("liggghts"))
+      throw std::runtime_error(
+          "--status prints and runs nothing: it does not go with --only, --park or --liggghts");
+    sweep::print_status(plan, cases, std::cout);
+    return 0;
+  }
   std::vector<sweep::Case> selected = cases;
   if (!only.empty()) {
     if (!ingest.empty() || vm.count("park") || vm.count("liggghts")) {

@@ -11,6 +11,7 @@
 
 #include "analysis/averaging/time_bins.h"
 #include "apps/analysis_summary.h"
+#include "apps/sweep/summary_numbers.h"
 #include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
 #include "io/liggghts_dump.h"
@@ -26,32 +27,6 @@ namespace {
 constexpr const char* kNumberRatioKey = "lubricant.number_ratio";
 
 // ---- numbers out of the analysis -------------------------------------------------
-
-struct Estimate {
-  double mean = NAN, err = NAN;
-};
-
-Estimate estimate(const io::Json& summary, std::initializer_list<const char*> path) {
-  const io::Json* v = &summary;
-  for (const char* key : path) {
-    v = v->find(key);
-    if (!v) return {};
-  }
-  const auto num = [&](const char* k) {
-    const io::Json* x = v->find(k);
-    return x && x->is_number() ? x->as_number() : NAN;
-  };
-  return {num("mean"), num("std_error")};
-}
-
-double number_at(const io::Json& j, std::initializer_list<const char*> path) {
-  const io::Json* v = &j;
-  for (const char* key : path) {
-    v = v->find(key);
-    if (!v) return NAN;
-  }
-  return v->is_number() ? v->as_number() : NAN;
-}
 
 double or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
 

@@ -17,6 +17,7 @@
 
 #include "apps/commands.h"
 #include "apps/initial_state.h"
+#include "apps/sweep/summary_numbers.h"
 #include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
 #include "sim/chute_run.h"
@@ -684,6 +685,118 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     }
     log_line(plan.out, name + ": " + what + "; commit " + name + "/carry and scene.ini");
   }
+}
+
+namespace {
+
+std::string short_number(double x, int digits = 4) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << x;
+  return s.str();
+}
+
+std::string with_error(const Estimate& e) { return short_number(e.mean) + " ± " + short_number(e.err, 2); }
+
+// "steady from T tau" as recorded in `file` (a trajectory or a carried checkpoint).
+std::string steady_text(const fs::path& file) {
+  try {
+    const std::optional<double> t = io::H5mdReader(file.string()).steady_state_time();
+    return t ? "steady from " + short_number(*t, 6) + " tau" : "no steady state recorded";
+  } catch (const std::exception&) {
+    return "unreadable now";
+  }
+}
+
+// Where one case stands, from its files alone.
+std::string case_state(const Case& c) {
+  const fs::path traj = c.dir / "run.h5";
+  const TrajectoryInfo run = inspect_trajectory(traj, c.scene);
+  const std::size_t n = carried_segments(c).size();
+  const std::string segments = std::to_string(n) + (n == 1 ? " segment analysis" : " segment analyses");
+  // A carried case: run.h5 here is its latest segment (analysed as one once finished).
+  const std::string at = run.state == TrajectoryState::kMissing
+                             ? ""
+                             : short_number(run.last_time, 6) + " tau" +
+                                   (fs::exists(c.dir / "carry") ? " (carried: " + segments + ")" : "");
+  switch (run.state) {
+    case TrajectoryState::kComplete:
+      return (analysed(c) ? "finished: run.h5 to t = " : "run.h5 complete to t = ") + at +
+             (analysed(c) ? "" : ", not analysed yet") + "; " + steady_text(traj);
+    case TrajectoryState::kContinuable:
+      return "in progress or stopped: run.h5 to t = " + at + "; " + steady_text(traj);
+    case TrajectoryState::kUnusable:
+      return "run.h5 without a checkpoint yet (being filled, or killed before its first flush: reruns)";
+    case TrajectoryState::kMissing:
+      break;
+  }
+  if (!fs::exists(carried_checkpoint(c))) {
+    if (analysed(c)) return "analysed (no trajectory here)";
+    return "not started";
+  }
+  const TrajectoryInfo carried = inspect_trajectory(carried_checkpoint(c), c.scene);
+  if (carried.state == TrajectoryState::kComplete) {
+    return (analysed(c) ? "finished: carried to t = " : "carried to its end, t = ") +
+           short_number(carried.last_time, 6) + " tau (" + segments + "); " +
+           steady_text(carried_checkpoint(c));
+  }
+  return "carried at t = " + short_number(carried.last_time, 6) + " tau (" + segments +
+         "; the sweep command continues it); " + steady_text(carried_checkpoint(c));
+}
+
+// The case's analysis (or, carried and not finished, its last segment's), or none.
+std::optional<std::pair<io::Json, std::string>> latest_analysis(const Case& c) {
+  fs::path summary = c.dir / "analysis" / "summary.json";
+  std::string what = "analysis";
+  if (!fs::exists(summary)) {
+    const auto segments = carried_segments(c);
+    if (segments.empty() || !fs::exists(segments.back() / "summary.json")) return std::nullopt;
+    summary = segments.back() / "summary.json";
+    what = "last segment " + segments.back().filename().string();
+  }
+  return std::pair{io::Json::parse(read_text(summary), summary.string()), what};
+}
+
+}  // namespace
+
+void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream& out) {
+  std::string values;
+  for (const auto& v : plan.vary.value_texts) values += (values.empty() ? "" : ",") + v;
+  out << plan.out.string() << ": " << plan.vary.key << " = " << values << " (scene " << plan.scene_path
+      << ", " << plan.overrides.size() << " --set)\n";
+  Estimate reference;
+  std::size_t finished = 0;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    std::string state;
+    try {
+      state = case_state(c);
+    } catch (const std::exception& e) {
+      state = std::string("refused: ") + e.what();
+    }
+    if (state.rfind("finished", 0) == 0) ++finished;
+    out << "  " << c.dir.filename().string() << ": " << state << "\n";
+    const auto analysis = latest_analysis(c);
+    if (!analysis) continue;
+    const io::Json& j = analysis->first;
+    const Estimate q = estimate(j, {"flow", "flow_rate_bulk"});
+    if (k == 0) reference = q;
+    out << "      " << analysis->second << " over " << short_number(number_at(j, {"window", "from_time"}), 6)
+        << "–" << short_number(number_at(j, {"window", "to_time"}), 6) << " tau: <Q_p> = " << with_error(q);
+    if (k > 0 && std::isfinite(reference.mean) && std::isfinite(q.mean)) {
+      const double r = q.mean / reference.mean;
+      out << " = " << with_error({r, r * std::hypot(q.err / q.mean, reference.err / reference.mean)})
+          << " x the first case's";
+    }
+    out << ", bulk acceleration "
+        << with_error({number_at(j, {"flow", "acceleration_bulk", "slope"}),
+                       number_at(j, {"flow", "acceleration_bulk", "std_error"})})
+        << " d_p/tau^2\n";
+  }
+  out << finished << " of " << cases.size() << " cases finished; "
+      << (fs::exists(plan.out / "report.html") ? "report: " + (plan.out / "report.html").string()
+                                               : std::string("no report yet"))
+      << "\n";
 }
 
 void export_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {

@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -88,6 +89,12 @@ bool run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, in
 // continues from the carried checkpoint into a new segment. The sweep then
 // analyses a carried case by merging its segments (powderflow merge).
 void park_cases(const Plan& plan, const std::vector<Case>& cases);
+
+// --status: where each case stands (finished, carried at t, in progress, not
+// started; its recorded steady state; its analysis's <Q_p> and bulk
+// acceleration, or its last carried segment's), from the folder's files
+// alone: runs nothing and writes nothing.
+void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream& out);
 
 // --liggghts: each case settled in our engine and exported as a LIGGGHTS deck
 // (case/in.scene + data.scene), plus DIR/slurm_array.sh and DIR/run_all.sh.

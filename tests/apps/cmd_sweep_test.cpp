@@ -463,6 +463,15 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
     has_segment_analysis |= fs::exists(e.path() / "summary.json");
   }
   EXPECT_TRUE(has_segment_analysis);
+  ASSERT_EQ(sweep("--status " + out.string(), dir / "status1.txt"), 0) << read_text(dir / "status1.txt");
+  const std::string parked = read_text(dir / "status1.txt");
+  EXPECT_NE(parked.find(kCase0 + ": carried at t = "), std::string::npos) << parked;
+  EXPECT_NE(parked.find("(1 segment analysis; the sweep command continues it); steady from"),
+            std::string::npos)
+      << parked;
+  EXPECT_NE(parked.find("last segment segment-000000000000 over"), std::string::npos) << parked;
+  EXPECT_NE(parked.find("case_lubricant.number_ratio=10: not started"), std::string::npos) << parked;
+  EXPECT_NE(parked.find("0 of 2 cases finished; no report yet"), std::string::npos) << parked;
 
   // Continued to a window that ends after the stop, against the case run at once.
   std::ostringstream window;
@@ -476,6 +485,14 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
                   dir / "third.txt"),
             0)
       << read_text(dir / "third.txt");
+  ASSERT_EQ(sweep("--status " + out.string(), dir / "status2.txt"), 0) << read_text(dir / "status2.txt");
+  const std::string finished = read_text(dir / "status2.txt");
+  EXPECT_NE(finished.find(kCase0 + ": finished: run.h5 to t = "), std::string::npos) << finished;
+  EXPECT_NE(finished.find("(carried: 2 segment analyses)"), std::string::npos) << finished;
+  EXPECT_NE(finished.find("case_lubricant.number_ratio=10: finished: run.h5 to t = "), std::string::npos)
+      << finished;
+  EXPECT_NE(finished.find("x the first case's"), std::string::npos) << finished;
+  EXPECT_NE(finished.find("2 of 2 cases finished; report: "), std::string::npos) << finished;
   const io::Json continued = summary_of(out / kCase0), once = summary_of(dir / "once" / kCase0);
   EXPECT_NEAR(at(continued, {"window", "to_time"}), at(once, {"window", "to_time"}), 1e-12);
   for (const char* section : {"flow", "contacts", "kinetic_energy", "coverage"}) {
@@ -594,6 +611,18 @@ TEST(SweepArguments, BadVaryIsAClearError) {
       {"lubricant.number_ratio=0 --jobs 0", "--jobs must be >= 1, got 0"},
   };
   expect_clear_errors(dir, cases, [](const std::string& vary) { return kScene + " --vary " + vary; });
+}
+
+TEST(SweepArguments, StatusOfAFolderWithoutAPlanIsAClearError) {
+  const fs::path dir = scratch("status_bad");
+  EXPECT_EQ(sweep("--status " + (dir / "none").string(), dir / "log1.txt"), 1);
+  EXPECT_NE(read_text(dir / "log1.txt").find("none/sweep.json: not found (not a powderflow sweep folder?)"),
+            std::string::npos)
+      << read_text(dir / "log1.txt");
+  EXPECT_EQ(sweep(kScene + " --status " + dir.string(), dir / "log2.txt"), 1);
+  EXPECT_NE(read_text(dir / "log2.txt").find("--status DIR reads the plan from DIR/sweep.json"),
+            std::string::npos)
+      << read_text(dir / "log2.txt");
 }
 
 TEST(SweepArguments, BadOnlyIsAClearError) {
