@@ -79,14 +79,18 @@ int cmd_sweep(const Args& args) {
     plan.overrides = overrides;
     plan.out = out;
   }
-  const auto cases = sweep::make_cases(plan);  // validates every case's scene before any work
   if (!status.empty()) {
     if (!only.empty() || vm.count("park") || vm.count("liggghts"))
       throw std::runtime_error(
           "--status prints and runs nothing: it does not go with --only, --park or --liggghts");
-    sweep::print_status(plan, cases, std::cout);
+    // The plan names its scene by an absolute path: from another clone, the cases' own scene.ini.
+    sweep::print_status(
+        plan,
+        std::filesystem::exists(plan.scene_path) ? sweep::make_cases(plan) : sweep::recorded_cases(plan),
+        std::cout);
     return 0;
   }
+  const auto cases = sweep::make_cases(plan);  // validates every case's scene before any work
   std::vector<sweep::Case> selected = cases;
   if (!only.empty()) {
     if (!ingest.empty() || vm.count("park") || vm.count("liggghts")) {

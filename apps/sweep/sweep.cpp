@@ -280,6 +280,19 @@ void check_with(const Plan& plan) {
   }
 }
 
+std::vector<Case> recorded_cases(const Plan& plan) {
+  std::vector<Case> cases;
+  for (std::size_t k = 0; k < plan.vary.values.size(); ++k) {
+    Case c;
+    c.value_text = plan.vary.value_texts[k];
+    c.value = plan.vary.values[k];
+    c.dir = plan.out / ("case_" + plan.vary.key + "=" + c.value_text);
+    if (fs::exists(c.dir / "scene.ini")) c.scene = io::read_scene((c.dir / "scene.ini").string(), {});
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
+
 std::vector<Case> make_cases(const Plan& plan) {
   std::vector<Case> cases;
   for (std::size_t k = 0; k < plan.vary.values.size(); ++k) {
@@ -732,6 +745,7 @@ std::string case_state(const Case& c) {
   }
   if (!fs::exists(carried_checkpoint(c))) {
     if (analysed(c)) return "analysed (no trajectory here)";
+    if (fs::exists(c.dir / "in.scene")) return "LIGGGHTS deck exported (run it, then --ingest DIR)";
     return "not started";
   }
   const TrajectoryInfo carried = inspect_trajectory(carried_checkpoint(c), c.scene);
@@ -788,15 +802,19 @@ void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream
       out << " = " << with_error({r, r * std::hypot(q.err / q.mean, reference.err / reference.mean)})
           << " x the first case's";
     }
-    out << ", bulk acceleration "
-        << with_error({number_at(j, {"flow", "acceleration_bulk", "slope"}),
-                       number_at(j, {"flow", "acceleration_bulk", "std_error"})})
-        << " d_p/tau^2\n";
+    const Estimate a = {number_at(j, {"flow", "acceleration_bulk", "slope"}),
+                        number_at(j, {"flow", "acceleration_bulk", "std_error"})};
+    if (std::isfinite(a.mean)) out << ", bulk acceleration " << with_error(a) << " d_p/tau^2";
+    out << "\n";
   }
-  out << finished << " of " << cases.size() << " cases finished; "
-      << (fs::exists(plan.out / "report.html") ? "report: " + (plan.out / "report.html").string()
-                                               : std::string("no report yet"))
-      << "\n";
+  out << finished << " of " << cases.size() << " cases finished; ";
+  if (!fs::exists(plan.out / "report.html"))
+    out << "no report yet\n";
+  else if (finished < cases.size())  // values added, or a case lengthened, since it was written
+    out << "an earlier report: " << (plan.out / "report.html").string()
+        << " (rewritten once every case is finished)\n";
+  else
+    out << "report: " << (plan.out / "report.html").string() << "\n";
 }
 
 void export_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {

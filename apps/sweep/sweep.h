@@ -61,6 +61,9 @@ void check_with(const Plan& plan);
 
 // Reads (and so validates) every case's scene.
 std::vector<Case> make_cases(const Plan& plan);
+// The cases as their folders record them (each case's resolved scene.ini, where
+// written): for reading a sweep folder whose plan's scene file is not here.
+std::vector<Case> recorded_cases(const Plan& plan);
 
 // DIR/sweep.json: written by a new sweep, read back by --ingest. A plan may add
 // values to the folder's (its cases are kept); it refuses a folder holding a

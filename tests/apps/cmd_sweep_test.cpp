@@ -498,6 +498,15 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   for (const char* section : {"flow", "contacts", "kinetic_energy", "coverage"}) {
     EXPECT_EQ(continued.find(section)->dump(), once.find(section)->dump()) << section;
   }
+  // The folder read where the plan's scene file is not (another clone): the cases' own scene.ini.
+  const std::string elsewhere = (dir / "elsewhere" / "demo.ini").string();
+  const auto moved = [&](std::string text) {
+    return text.replace(text.find(kScene), kScene.size(), elsewhere);
+  };
+  const std::string plan_moved = moved(read_text(out / "sweep.json"));
+  std::ofstream(out / "sweep.json") << plan_moved;
+  ASSERT_EQ(sweep("--status " + out.string(), dir / "status3.txt"), 0) << read_text(dir / "status3.txt");
+  EXPECT_EQ(read_text(dir / "status3.txt"), moved(finished));
 }
 
 TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
