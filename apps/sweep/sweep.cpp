@@ -280,13 +280,23 @@ void check_with(const Plan& plan) {
   }
 }
 
+namespace {
+
+// Case k of the plan, its scene not yet read.
+Case unread_case(const Plan& plan, std::size_t k) {
+  Case c;
+  c.value_text = plan.vary.value_texts[k];
+  c.value = plan.vary.values[k];
+  c.dir = plan.out / ("case_" + plan.vary.key + "=" + c.value_text);
+  return c;
+}
+
+}  // namespace
+
 std::vector<Case> recorded_cases(const Plan& plan) {
   std::vector<Case> cases;
   for (std::size_t k = 0; k < plan.vary.values.size(); ++k) {
-    Case c;
-    c.value_text = plan.vary.value_texts[k];
-    c.value = plan.vary.values[k];
-    c.dir = plan.out / ("case_" + plan.vary.key + "=" + c.value_text);
+    Case c = unread_case(plan, k);
     if (fs::exists(c.dir / "scene.ini")) c.scene = io::read_scene((c.dir / "scene.ini").string(), {});
     cases.push_back(std::move(c));
   }
@@ -296,10 +306,7 @@ std::vector<Case> recorded_cases(const Plan& plan) {
 std::vector<Case> make_cases(const Plan& plan) {
   std::vector<Case> cases;
   for (std::size_t k = 0; k < plan.vary.values.size(); ++k) {
-    Case c;
-    c.value_text = plan.vary.value_texts[k];
-    c.value = plan.vary.values[k];
-    c.dir = plan.out / ("case_" + plan.vary.key + "=" + c.value_text);
+    Case c = unread_case(plan, k);
     auto overrides = plan.overrides;
     // Last: the varied keys win over --set.
     for (const auto& w : plan.with) overrides.push_back(w.key + "=" + w.value_texts[k]);
