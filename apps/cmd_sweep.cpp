@@ -90,7 +90,10 @@ int cmd_sweep(const Args& args) {
         std::cout);
     return 0;
   }
-  const auto cases = sweep::make_cases(plan);  // validates every case's scene before any work
+  // make_cases validates every case's scene before any work. --ingest reads the
+  // cases as exported instead: the plan names its scene by a path on the
+  // machine that exported the decks, and the folder may come back from another.
+  const auto cases = ingest.empty() ? sweep::make_cases(plan) : sweep::recorded_cases(plan);
   std::vector<sweep::Case> selected = cases;
   if (!only.empty()) {
     if (!ingest.empty() || vm.count("park") || vm.count("liggghts")) {

@@ -883,6 +883,11 @@ void export_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
 void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
   for (const auto& c : cases) {
     const std::string name = c.dir.filename().string();
+    if (!fs::exists(c.dir / "scene.ini")) {
+      throw std::runtime_error((c.dir / "scene.ini").string() +
+                               ": not found (export the cases first: powderflow sweep SCENE --vary ... "
+                               "--out DIR --liggghts)");
+    }
     const fs::path dump = c.dir / io::LiggghtsDeckOptions{}.dump_file;
     if (!fs::exists(dump)) {
       throw std::runtime_error(dump.string() + ": no LIGGGHTS dump (run run_all.sh or slurm_array.sh first)");

@@ -103,7 +103,8 @@ void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream
 // (case/in.scene + data.scene), plus DIR/slurm_array.sh and DIR/run_all.sh.
 void export_liggghts_cases(const Plan& plan, const std::vector<Case>& cases);
 
-// --ingest: analyses each case's LIGGGHTS dumps (case/dump.scene).
+// --ingest: analyses each case's LIGGGHTS dumps (case/dump.scene) with the
+// scene it was exported with (case/scene.ini; cases from recorded_cases).
 void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases);
 
 // The case's analysis summary and how its averaging window was chosen

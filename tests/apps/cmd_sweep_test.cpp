@@ -772,14 +772,21 @@ TEST(SweepLiggghts, DecksRunUnderMpirunAndIngestIntoTheReport) {
     GTEST_SKIP()
         << "liggghts or mpirun not installed (apt-get install --no-install-recommends liggghts openmpi-bin)";
   }
-  const fs::path dir = scratch("liggghts"), out = dir / "out";
+  const fs::path dir = scratch("liggghts"), exported = dir / "exported", out = dir / "out";
   // 300 steps of flow, a dump every 50.
   const std::string tiny =
       " --set fill.settle_time=0.01 --set run.duration=0.003 --set run.output_interval=0.0005";
-  ASSERT_EQ(sweep(kScene + " --vary lubricant.number_ratio=0,10 --out " + out.string() + " --liggghts" + tiny,
+  // Exported from a scene file that is gone by the time the folder comes back
+  // (under another name) to be ingested: the cases carry their own scene.ini.
+  const fs::path scene = dir / "demo.ini";
+  fs::copy_file(kScene, scene);
+  ASSERT_EQ(sweep(scene.string() + " --vary lubricant.number_ratio=0,10 --out " + exported.string() +
+                      " --liggghts" + tiny,
                   dir / "export.txt"),
             0)
       << read_text(dir / "export.txt");
+  fs::remove(scene);
+  fs::rename(exported, out);
   const std::string slurm = read_text(out / "slurm_array.sh");
   EXPECT_NE(slurm.find("#SBATCH --array=0-1\n"), std::string::npos) << slurm;
   EXPECT_NE(slurm.find("srun liggghts -in in.scene"), std::string::npos);
