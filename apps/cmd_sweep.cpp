@@ -23,12 +23,14 @@ int cmd_sweep(const Args& args) {
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
       "powderflow sweep --status DIR   (where each case stands; runs and writes nothing)\n"
+      "powderflow sweep --interim DIR  (report of an unfinished sweep, carried cases as merged so far, in\n"
+      "  DIR/interim/; runs nothing, safe beside a running sweep)\n"
       "powderflow sweep SCENE.ini --vary ... --out DIR --park   (after a sweep was killed: carry its\n"
       "  cases to the next session or machine in DIR/case_*/carry, a few MB per case)\n"
       "SIGINT or SIGTERM stops the running cases at their next frame and parks them (the same carry);\n"
       "A rerun with the same arguments skips finished cases and continues an interrupted one;\n"
       "a rerun with more --vary values adds their cases to the sweep");
-  std::string scene_path, vary, out, ingest, status, only;
+  std::string scene_path, vary, out, ingest, status, interim, only;
   std::vector<std::string> overrides, with;
   int threads = 1, jobs = 1;
   opts.add_options()("help,h", "this help")("scene", po::value(&scene_path), "scene file")(
@@ -43,6 +45,7 @@ int cmd_sweep(const Args& args) {
       "liggghts", "export every case as a LIGGGHTS deck (settled in our engine) instead of running it")(
       "ingest", po::value(&ingest), "sweep folder made with --liggghts whose dumps to analyse")(
       "status", po::value(&status), "sweep folder whose cases' state to print")(
+      "interim", po::value(&interim), "sweep folder to report as it stands (into DIR/interim/)")(
       "park", "stop point: write each case's checkpoint and segment analysis into case/carry (no run)")(
       "only", po::value(&only),
       "run only these values of --vary this time, e.g. 100,300 (the others keep their state; the report "
@@ -59,15 +62,16 @@ int cmd_sweep(const Args& args) {
   }
 
   sweep::Plan plan;
-  if (!ingest.empty() && !status.empty())
-    throw std::runtime_error("give --ingest DIR or --status DIR, not both");
-  if (!ingest.empty() || !status.empty()) {
+  const std::string reader = !ingest.empty() ? "--ingest" : !status.empty() ? "--status" : "--interim";
+  const std::string& read_dir = !ingest.empty() ? ingest : !status.empty() ? status : interim;
+  if (!ingest.empty() + !status.empty() + !interim.empty() > 1)
+    throw std::runtime_error("give one of --ingest DIR, --status DIR and --interim DIR");
+  if (!read_dir.empty()) {
     if (!scene_path.empty() || !vary.empty() || !with.empty() || !out.empty() || !overrides.empty()) {
       throw std::runtime_error(
-          std::string(ingest.empty() ? "--status" : "--ingest") +
-          " DIR reads the plan from DIR/sweep.json: give no scene, --vary, --with, --out or --set");
+          reader + " DIR reads the plan from DIR/sweep.json: give no scene, --vary, --with, --out or --set");
     }
-    plan = sweep::read_plan(ingest.empty() ? status : ingest);
+    plan = sweep::read_plan(read_dir);
   } else {
     if (scene_path.empty()) throw std::runtime_error("expected a scene file (see --help)");
     if (vary.empty()) throw std::runtime_error("expected --vary KEY=v1,v2,... (see --help)");
@@ -79,15 +83,25 @@ int cmd_sweep(const Args& args) {
     plan.overrides = overrides;
     plan.out = out;
   }
-  if (!status.empty()) {
+  if (!status.empty() || !interim.empty()) {
     if (!only.empty() || vm.count("park") || vm.count("liggghts"))
-      throw std::runtime_error(
-          "--status prints and runs nothing: it does not go with --only, --park or --liggghts");
+      throw std::runtime_error(reader + " runs nothing: it does not go with --only, --park or --liggghts");
     // The plan names its scene by an absolute path: from another clone, the cases' own scene.ini.
-    sweep::print_status(
-        plan,
-        std::filesystem::exists(plan.scene_path) ? sweep::make_cases(plan) : sweep::recorded_cases(plan),
-        std::cout);
+    // The report describes the cases as they ran: always their scene.ini.
+    const auto cases = std::filesystem::exists(plan.scene_path) && interim.empty()
+                           ? sweep::make_cases(plan)
+                           : sweep::recorded_cases(plan);
+    if (!status.empty()) {
+      sweep::print_status(plan, cases, std::cout);
+      return 0;
+    }
+    const auto dir = plan.out / "interim";
+    std::vector<std::string> left_out;
+    const auto results = sweep::interim_results(cases, dir, left_out);
+    sweep::write_report(plan, results, dir, left_out);
+    std::cout << "interim report: " << (dir / "report.html").string() << " and "
+              << (dir / "report.md").string() << "\n";
+    for (const auto& m : left_out) std::cout << "  not in it: " << m << "\n";
     return 0;
   }
   // make_cases validates every case's scene before any work. --ingest reads the

@@ -269,10 +269,15 @@ viz::Series series(const std::string& label, const std::vector<Point>& pts, Esti
 // ---- snapshots ---------------------------------------------------------------------
 
 // The last frame of the case's trajectory (H5MD; on a machine without it, the
-// carried checkpoint's), or of its LIGGGHTS dump.
-std::optional<io::Frame> last_frame(const Case& c) {
+// carried checkpoint's), or of its LIGGGHTS dump. An interim case's is its
+// carried checkpoint's (where its merged segments end; a run.h5 beside it may
+// be being written).
+std::optional<io::Frame> last_frame(const CaseResult& r) {
+  const Case& c = *r.c;
   const fs::path dump = c.dir / io::LiggghtsDeckOptions{}.dump_file;
-  for (const fs::path& h5 : {c.dir / "run.h5", c.dir / "carry" / "checkpoint.h5"}) {
+  std::vector<fs::path> files = {c.dir / "run.h5", c.dir / "carry" / "checkpoint.h5"};
+  if (!r.interim.empty()) files.erase(files.begin());
+  for (const fs::path& h5 : files) {
     if (!fs::exists(h5)) continue;
     const io::H5mdReader reader(h5.string());
     if (reader.num_frames() == 0) return std::nullopt;
@@ -350,7 +355,7 @@ constexpr double kSeriesSpan = 10.0;  // tau: the instants' scatter averages out
 analysis::TimeBins free_lubricant_spans(const CaseResult& r) {
   const auto lubricant = static_cast<double>(r.c->scene.lubricant.count);
   if (lubricant <= 0) return {};
-  const Csv c = read_csv(r.c->dir / "analysis" / "coverage_series.csv");
+  const Csv c = read_csv(r.analysis_dir / "coverage_series.csv");
   std::vector<double> fraction = c.column("free_lubricant");
   for (double& f : fraction) f /= lubricant;
   return analysis::time_bin_means(c.column("time"), fraction, kSeriesSpan);
@@ -361,6 +366,13 @@ analysis::TimeBins free_lubricant_spans(const CaseResult& r) {
 void write_report(const Plan& plan, const std::vector<Case>& cases) {
   std::vector<CaseResult> results;
   for (const auto& c : cases) results.push_back(load_result(c));
+  write_report(plan, results, plan.out);
+}
+
+void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, const fs::path& out_dir,
+                  const std::vector<std::string>& left_out) {
+  if (results_in.empty()) throw std::runtime_error(out_dir.string() + ": no case to report yet");
+  std::vector<CaseResult> results = results_in;
   // Ascending in the varied value: the charts are curves over it.
   std::sort(results.begin(), results.end(),
             [](const auto& a, const auto& b) { return a.c->value < b.c->value; });
@@ -378,7 +390,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
   // The layer-as-solid reading is shown only when every case's analysis has it.
   const bool layer_reading =
       std::all_of(pts.begin(), pts.end(), [](const Point& p) { return std::isfinite(p.layer_ratio.mean); });
-  const fs::path fig_dir = plan.out / "figures";
+  const fs::path fig_dir = out_dir / "figures";
   fs::create_directories(fig_dir);
 
   std::vector<Block> doc;
@@ -394,11 +406,15 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
   };
 
   const io::Scene& s0 = results.front().c->scene;
-  heading("# Sweep report: " + s0.name + ", " + plan.vary.key + " = " + [&] {
-    std::string v;
-    for (const auto& r : results) v += (v.empty() ? "" : ", ") + r.c->value_text;
-    return v;
-  }());
+  const bool interim =
+      std::any_of(results.begin(), results.end(), [](const auto& r) { return !r.interim.empty(); }) ||
+      !left_out.empty();
+  heading(std::string(interim ? "# Interim sweep report: " : "# Sweep report: ") + s0.name + ", " +
+          plan.vary.key + " = " + [&] {
+            std::string v;
+            for (const auto& r : results) v += (v.empty() ? "" : ", ") + r.c->value_text;
+            return v;
+          }());
   {
     std::string cmd = "powderflow sweep " + plan.scene_path + " --vary " + plan.vary.key + "=";
     for (std::size_t k = 0; k < plan.vary.value_texts.size(); ++k)
@@ -413,6 +429,23 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
          "`. Reference: the paper `lubricated-chute-flow-paper.txt` (Figs. 2–4). "
          "Every mean is over the case's averaging window with block-averaging standard errors "
          "(docs/analysis.md).");
+  }
+  if (interim) {
+    std::string carried, missing;
+    for (const auto& r : results) {
+      if (!r.interim.empty())
+        carried += (carried.empty() ? "" : "; ") + x_name + " = " + r.c->value_text + " (" + r.interim + ")";
+    }
+    for (const auto& m : left_out) missing += (missing.empty() ? "" : ", ") + m;
+    para("**Interim report** (`powderflow sweep --interim " + plan.out.string() +
+         "`): not every case is finished." +
+         (carried.empty()
+              ? ""
+              : " Unfinished cases, shown as their carried segments merged so far: " + carried + ".") +
+         (missing.empty() ? "" : " Not in this report: " + missing + ".") +
+         " Their numbers are those of a run still going; the sweep's own report replaces this one once every "
+         "case "
+         "is finished.");
   }
   std::vector<std::string> unsteady;
   for (const auto& r : results) {
@@ -440,9 +473,10 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
            fmt(number_at(r.summary, {"window", "from_time"})) + " – " +
                fmt(number_at(r.summary, {"window", "to_time"})) + " (" +
                fmt(number_at(r.summary, {"instants"})) + " instants)",
-           r.steady ? "yes" : "no (last half)", fmt(p.q), halves_text(r.summary, "flow_rate_bulk"),
-           base ? fmt(p.ratio) : "–", base ? fmt(p.layer_ratio) : "–", fmt(p.thickness), fmt(p.n_pp),
-           fmt(p.n_pl), fmt(p.n_ll)});
+           std::string(r.steady ? "yes" : "no (last half)") +
+               (r.interim.empty() ? "" : "; unfinished: " + r.interim),
+           fmt(p.q), halves_text(r.summary, "flow_rate_bulk"), base ? fmt(p.ratio) : "–",
+           base ? fmt(p.layer_ratio) : "–", fmt(p.thickness), fmt(p.n_pp), fmt(p.n_pl), fmt(p.n_ll)});
     }
     table(std::move(t));
     para(
@@ -538,7 +572,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     ch.x_label = "t (tau)";
     ch.y_label = "KE (m_p d_p^2/tau^2)";
     for (const auto& r : results) {
-      const Csv csv = read_csv(r.c->dir / "analysis" / "kinetic_energy.csv");
+      const Csv csv = read_csv(r.analysis_dir / "kinetic_energy.csv");
       viz::Series sr;
       sr.label = x_name + " = " + r.c->value_text;
       sr.style = viz::SeriesStyle::kLine;
@@ -601,7 +635,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     crop.z0 = INFINITY;
     crop.z1 = -INFINITY;
     for (const auto* r : shown) {
-      auto f = last_frame(*r->c);
+      auto f = last_frame(*r);
       if (!f) continue;
       crop.x0 = f->box.lo[0];
       crop.x1 = f->box.hi[0];
@@ -683,7 +717,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     hist.x_label = "coverage";
     hist.y_label = "fraction of bulk particles";
     for (const auto& r : results) {
-      const Csv csv = read_csv(r.c->dir / "analysis" / "coverage_histogram.csv");
+      const Csv csv = read_csv(r.analysis_dir / "coverage_histogram.csv");
       viz::Series sr;
       sr.label = x_name + " = " + r.c->value_text;
       const auto lo = csv.column("coverage_lo"), hi = csv.column("coverage_hi"), f = csv.column("fraction"),
@@ -717,7 +751,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
     for (std::size_t k = 0; k < results.size(); ++k) {
       const CaseResult& r = results[k];
       const std::string label = x_name + " = " + r.c->value_text;
-      const Csv q = read_csv(r.c->dir / "analysis" / "flow_series.csv");
+      const Csv q = read_csv(r.analysis_dir / "flow_series.csv");
       const analysis::TimeBins qb =
           analysis::time_bin_means(q.column("time"), q.column("flow_rate_bulk"), kSeriesSpan);
       flow.series.push_back({.label = label, .x = qb.time, .y = qb.mean});
@@ -744,7 +778,7 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
       ch.x_label = label;
       ch.y_label = "z (d_p)";
       for (const auto& r : results) {
-        const Csv csv = read_csv(r.c->dir / "analysis" / "profiles.csv");
+        const Csv csv = read_csv(r.analysis_dir / "profiles.csv");
         // Without per-bin error bars: overlaid, they hide the curves.
         const auto z = csv.column("z"), v = csv.column(column);
         viz::Series sr;
@@ -976,21 +1010,23 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
                               results.front().summary.find("format")->as_string() == "liggghts-dump"
                           ? "LIGGGHTS (exported decks, dumps ingested)"
                           : "powderflow"});
-    t.rows.push_back(
-        {"wall time of the runs", "–",
-         wall > 0 ? fmt(wall, 4) + " s (sum over cases, as recorded by the sweep)" : "not recorded"});
+    t.rows.push_back({"wall time of the runs", "–",
+                      wall > 0 ? fmt(wall, 4) + " s (sum over " + (interim ? "the finished cases" : "cases") +
+                                     ", as recorded by the sweep)"
+                               : "not recorded"});
     table(std::move(t));
   }
 
-  const std::string title = "powderflow sweep: " + s0.name;
+  const std::string title =
+      std::string(interim ? "powderflow sweep (interim): " : "powderflow sweep: ") + s0.name;
   {
-    std::ofstream out(plan.out / "report.md");
+    std::ofstream out(out_dir / "report.md");
     out << markdown(doc);
-    if (!out) throw std::runtime_error((plan.out / "report.md").string() + ": cannot write");
+    if (!out) throw std::runtime_error((out_dir / "report.md").string() + ": cannot write");
   }
-  std::ofstream out(plan.out / "report.html");
-  out << html(doc, plan.out, title);
-  if (!out) throw std::runtime_error((plan.out / "report.html").string() + ": cannot write");
+  std::ofstream out(out_dir / "report.html");
+  out << html(doc, out_dir, title);
+  if (!out) throw std::runtime_error((out_dir / "report.html").string() + ": cannot write");
 }
 
 }  // namespace powderflow::apps::sweep

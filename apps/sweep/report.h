@@ -5,13 +5,20 @@
 // paper's stated results computed from the data, and the run parameters.
 #pragma once
 
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include "apps/sweep/sweep.h"
 
 namespace powderflow::apps::sweep {
 
-// Throws if a case has not been analysed.
+// DIR/report.{html,md}. Throws if a case has not been analysed.
 void write_report(const Plan& plan, const std::vector<Case>& cases);
+
+// The same report of `results` into out_dir (the interim report: interim_results;
+// left_out names the cases it lacks).
+void write_report(const Plan& plan, const std::vector<CaseResult>& results,
+                  const std::filesystem::path& out_dir, const std::vector<std::string>& left_out = {});
 
 }  // namespace powderflow::apps::sweep

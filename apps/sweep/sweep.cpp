@@ -822,6 +822,9 @@ void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream
         << " (rewritten once every case is finished)\n";
   else
     out << "report: " << (plan.out / "report.html").string() << "\n";
+  if (fs::exists(plan.out / "interim" / "report.html"))
+    out << "interim report (as the folder stood when it was written; --interim DIR rewrites it): "
+        << (plan.out / "interim" / "report.html").string() << "\n";
 }
 
 void export_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
@@ -929,12 +932,60 @@ CaseResult load_result(const Case& c) {
   }
   CaseResult r;
   r.c = &c;
+  r.analysis_dir = summary.parent_path();
   r.summary = io::Json::parse(read_text(summary), summary.string());
   r.case_info = io::Json::parse(read_text(info), info.string());
   const io::Json* w = r.case_info.find("window");
   const io::Json* steady = w ? w->find("steady") : nullptr;
   r.steady = steady && steady->is_bool() && steady->as_bool();
   return r;
+}
+
+std::vector<CaseResult> interim_results(const std::vector<Case>& cases, const fs::path& work,
+                                        std::vector<std::string>& left_out) {
+  std::vector<CaseResult> results;
+  for (const auto& c : cases) {
+    const std::string name = c.dir.filename().string();
+    if (analysed(c)) {
+      results.push_back(load_result(c));
+      continue;
+    }
+    const auto segments = carried_segments(c);
+    if (segments.empty() || !fs::exists(carried_checkpoint(c))) {
+      left_out.push_back(name + (fs::exists(c.dir / "run.h5")
+                                     ? " (in progress, no carried segment analysed yet)"
+                                     : " (no analysis or carried segment)"));
+      continue;
+    }
+    const fs::path final_dir = work / name, partial = final_dir.string() + ".partial";
+    fs::remove_all(partial);
+    fs::create_directories(work);
+    std::vector<std::string> args;
+    for (const auto& seg : segments) args.push_back(seg.string());
+    args.insert(args.end(), {"--out", partial.string()});
+    try {
+      cmd_merge(args);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(name + ": its carried segments do not merge: " + e.what());
+    }
+    fs::remove_all(final_dir);
+    fs::rename(partial, final_dir);
+
+    CaseResult r;
+    r.c = &c;
+    r.analysis_dir = final_dir;
+    r.summary = io::Json::parse(read_text(final_dir / "summary.json"), (final_dir / "summary.json").string());
+    // Segments are analysed only once the engine has recorded the steady state.
+    r.steady = io::H5mdReader(carried_checkpoint(c).string()).steady_state_time().has_value();
+    r.interim = "carried to " + short_number(number_at(r.summary, {"window", "to_time"}), 5) + " τ, " +
+                std::to_string(segments.size()) + (segments.size() == 1 ? " segment" : " segments") +
+                (fs::exists(c.dir / "run.h5") ? "; its run.h5 here is not included" : "");
+    r.case_info["run"]["action"] = std::string("interim: carried segments merged");
+    r.case_info["window"]["steady"] = r.steady;
+    r.case_info["window"]["rule"] = std::string("recorded steady state (carried segments)");
+    results.push_back(std::move(r));
+  }
+  return results;
 }
 
 }  // namespace powderflow::apps::sweep

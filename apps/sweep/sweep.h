@@ -10,6 +10,8 @@
 //                                  carry/ (a case carried between machines: checkpoint.h5
 //                                  and segment-STEP/ analyses, see park_cases)
 //   DIR/report.html, DIR/report.md (+ DIR/figures/)
+//   DIR/interim/                   report.html, report.md, figures/ of an unfinished sweep
+//                                  (--interim) and the merged analyses of its carried cases
 #pragma once
 
 #include <atomic>
@@ -111,10 +113,21 @@ void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases);
 // (case.json), for the report. Throws if the case has not been analysed.
 struct CaseResult {
   const Case* c = nullptr;
-  io::Json summary;     // analysis/summary.json
-  io::Json case_info;   // case.json
-  bool steady = false;  // false: averaged over the last half of the run
+  std::filesystem::path analysis_dir;  // summary.json and the CSVs: case/analysis
+  io::Json summary;                    // analysis_dir/summary.json
+  io::Json case_info;                  // case.json
+  bool steady = false;                 // false: averaged over the last half of the run
+  std::string interim;                 // unfinished (an interim report): where it stands; else empty
 };
 CaseResult load_result(const Case& c);
+
+// --interim: the report's inputs from what the folder holds now, for a sweep
+// whose cases are not all finished. A finished case is load_result's; a carried
+// case is the merge of its carried segments so far, written to
+// work/<case folder>/ (its snapshot: the carried checkpoint); a case with
+// neither is left out and named in *left_out. Reads the case folders only, so
+// it is safe beside a running sweep.
+std::vector<CaseResult> interim_results(const std::vector<Case>& cases, const std::filesystem::path& work,
+                                        std::vector<std::string>& left_out);
 
 }  // namespace powderflow::apps::sweep

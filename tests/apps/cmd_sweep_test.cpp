@@ -571,6 +571,83 @@ TEST_F(TinySweep, CasesSideBySideGiveTheSameAnalyses) {
   EXPECT_TRUE(fs::exists(out / "report.html"));
 }
 
+// --interim on an unfinished sweep: a finished case as it is, a carried one as
+// its carried segments merged so far (snapshot from its carried checkpoint), a
+// case not started left out and named; the sweep's own report is not written.
+// Once every case is finished the same command gives the plain report.
+TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
+  const fs::path dir = scratch("interim"), out = dir / "out", interim = out / "interim";
+  const std::string plan = kScene + " --vary lubricant.number_ratio=0,10,100" + kShort +
+                           " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set "
+                           "run.steady_blocks=1 --out " +
+                           out.string();
+  const std::string longer = plan + " --set run.after_steady=0.03";
+  ASSERT_EQ(sweep(longer + " --only 0", dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  ASSERT_EQ(sweep("--interim " + out.string(), dir / "log1b.txt"), 0) << read_text(dir / "log1b.txt");
+  // A shorter window finishes case 100 early; under the longer one it is unfinished: park it.
+  ASSERT_EQ(sweep(plan + " --set run.after_steady=0.015 --only 100", dir / "log2.txt"), 0)
+      << read_text(dir / "log2.txt");
+  ASSERT_EQ(sweep(longer + " --park", dir / "log3.txt"), 0) << read_text(dir / "log3.txt");
+  const fs::path case100 = out / kCase100, case10 = out / "case_lubricant.number_ratio=10";
+  ASSERT_TRUE(fs::exists(case100 / "carry" / "checkpoint.h5"));
+  fs::remove_all(case100 / "analysis");  // as on another machine: only carry/ moved
+  fs::remove(case100 / "case.json");
+
+  ASSERT_EQ(sweep("--interim " + out.string(), dir / "log4.txt"), 0) << read_text(dir / "log4.txt");
+  EXPECT_NE(read_text(dir / "log4.txt")
+                .find("not in it: " + case10.filename().string() + " (no analysis or carried segment)"),
+            std::string::npos)
+      << read_text(dir / "log4.txt");
+  EXPECT_FALSE(fs::exists(out / "report.md")) << "the sweep's own report waits for every case";
+  ASSERT_EQ(sweep("--status " + out.string(), dir / "status.txt"), 0) << read_text(dir / "status.txt");
+  EXPECT_NE(read_text(dir / "status.txt").find("interim report (as the folder stood"), std::string::npos)
+      << read_text(dir / "status.txt");
+  const std::string md = read_text(interim / "report.md");
+  EXPECT_EQ(md.rfind("# Interim sweep report:", 0), 0u) << md.substr(0, 200);
+  EXPECT_NE(md.find("N_r = 100 (carried to 0.015 τ, 1 segment)"), std::string::npos) << md;
+  EXPECT_NE(md.find("Not in this report: " + case10.filename().string()), std::string::npos) << md;
+  EXPECT_NE(md.find("yes; unfinished: carried to 0.015 τ"), std::string::npos) << md;
+  EXPECT_NE(md.find("N_r = 100, t = 0.015 τ"), std::string::npos) << "snapshot from the carried checkpoint";
+  EXPECT_TRUE(fs::exists(interim / "figures" / "fig3_snapshot_100.png"));
+  EXPECT_NE(read_text(interim / "report.html").find("data:image/png;base64,"), std::string::npos);
+  // The carried case's numbers are its segment's; the finished case's its analysis's.
+  fs::path segment;
+  for (const auto& e : fs::directory_iterator(case100 / "carry")) {
+    if (e.is_directory()) segment = e.path();
+  }
+  const io::Json merged = io::Json::parse(read_text(interim / kCase100 / "summary.json"), "merged");
+  const io::Json parked = io::Json::parse(read_text(segment / "summary.json"), "segment");
+  for (const auto& key : kComparedMeans) EXPECT_NEAR(at(merged, key), at(parked, key), 1e-12) << key[1];
+  EXPECT_NE(md.find("| 0 | 24 |"), std::string::npos) << md;
+
+  // Everything finished: the same command writes the plain report's content.
+  ASSERT_EQ(sweep(longer, dir / "log5.txt"), 0) << read_text(dir / "log5.txt");
+  ASSERT_EQ(sweep("--interim " + out.string(), dir / "log6.txt"), 0) << read_text(dir / "log6.txt");
+  const std::string done = read_text(interim / "report.md");
+  EXPECT_EQ(done.rfind("# Sweep report:", 0), 0u) << done.substr(0, 200);
+  EXPECT_EQ(done.find("unfinished"), std::string::npos);
+  EXPECT_EQ(done, read_text(out / "report.md"));
+}
+
+TEST(SweepArguments, InterimOfAFolderWithNothingAnalysedIsAClearError) {
+  const fs::path dir = scratch("interim_bad"), out = dir / "out";
+  ASSERT_EQ(sweep(kScene + " --vary lubricant.number_ratio=0 --out " + out.string() + kShort + " --park",
+                  dir / "log1.txt"),
+            0)
+      << read_text(dir / "log1.txt");
+  EXPECT_EQ(sweep("--interim " + out.string(), dir / "log2.txt"), 1);
+  EXPECT_NE(read_text(dir / "log2.txt").find("interim: no case to report yet"), std::string::npos)
+      << read_text(dir / "log2.txt");
+  EXPECT_EQ(sweep(kScene + " --interim " + out.string(), dir / "log3.txt"), 1);
+  EXPECT_NE(read_text(dir / "log3.txt").find("--interim DIR reads the plan from DIR/sweep.json"),
+            std::string::npos)
+      << read_text(dir / "log3.txt");
+  EXPECT_EQ(sweep("--interim " + out.string() + " --status " + out.string(), dir / "log4.txt"), 1);
+  EXPECT_NE(read_text(dir / "log4.txt").find("give one of --ingest DIR, --status DIR and --interim DIR"),
+            std::string::npos)
+      << read_text(dir / "log4.txt");
+}
+
 // A case that fails (here its carried checkpoint is not a trajectory) is
 // logged, the other cases still run and are analysed, and the sweep exits 1
 // naming the failed case: one after another and side by side.
