@@ -841,8 +841,11 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
           v = verdict(position && height   ? "agree"
                       : position || height ? "partly"
                                            : "disagree",
-                      std::string("peak position ") + (position ? "within" : "outside") +
-                          " N_r = 200–400 (interior maximum), height " + (height ? "within" : "outside") +
+                      (interior ? std::string("peak position ") + (position ? "within" : "outside") +
+                                      " N_r = 200–400 (interior maximum)"
+                                : "no interior maximum: the largest ratio is at the sweep's largest N_r = " +
+                                      fmt(max_x) + ", so a peak is not shown (a larger N_r is needed)") +
+                          ", height " + (height ? "within" : "outside") +
                           " a factor 2 of 7; the maximum is " +
                           (std::isfinite(above) ? fmt(above, 2) + " σ" : std::string("(no error estimate)")) +
                           " above the base case");
