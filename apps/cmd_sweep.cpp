@@ -95,13 +95,28 @@ int cmd_sweep(const Args& args) {
       sweep::print_status(plan, cases, std::cout);
       return 0;
     }
-    const auto dir = plan.out / "interim";
+    // Made whole in interim.partial/, then swapped in: a failure leaves the last interim report as it was.
+    const auto dir = plan.out / "interim", partial = plan.out / "interim.partial";
+    std::filesystem::remove_all(partial);
     std::vector<std::string> left_out;
-    const auto results = sweep::interim_results(cases, dir, left_out);
-    sweep::write_report(plan, results, dir, left_out);
+    const auto results = sweep::interim_results(cases, partial, left_out);
+    for (const auto& m : left_out) std::cout << "  not in the interim report: " << m << "\n";
+    if (results.empty()) {
+      std::filesystem::remove_all(partial);
+      throw std::runtime_error(plan.out.string() +
+                               ": no case to report yet (none finished or carried with a "
+                               "segment analysis)");
+    }
+    try {
+      sweep::write_report(plan, results, partial, left_out);
+    } catch (...) {
+      std::filesystem::remove_all(partial);
+      throw;
+    }
+    std::filesystem::remove_all(dir);
+    std::filesystem::rename(partial, dir);
     std::cout << "interim report: " << (dir / "report.html").string() << " and "
               << (dir / "report.md").string() << "\n";
-    for (const auto& m : left_out) std::cout << "  not in it: " << m << "\n";
     return 0;
   }
   // make_cases validates every case's scene before any work. --ingest reads the

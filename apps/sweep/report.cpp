@@ -430,6 +430,8 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
          "Every mean is over the case's averaging window with block-averaging standard errors "
          "(docs/analysis.md).");
   }
+  // Where this report's cases end: an interim report may lack the sweep's largest or base case.
+  const std::string scope = interim ? "this interim report" : "the sweep";
   if (interim) {
     std::string carried, missing;
     for (const auto& r : results) {
@@ -437,15 +439,18 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
         carried += (carried.empty() ? "" : "; ") + x_name + " = " + r.c->value_text + " (" + r.interim + ")";
     }
     for (const auto& m : left_out) missing += (missing.empty() ? "" : ", ") + m;
+    const bool base_unfinished = base && !results[*base].interim.empty();
     para("**Interim report** (`powderflow sweep --interim " + plan.out.string() +
          "`): not every case is finished." +
-         (carried.empty()
-              ? ""
-              : " Unfinished cases, shown as their carried segments merged so far: " + carried + ".") +
+         (carried.empty() ? ""
+                          : " Unfinished cases, shown as their carried segments merged so far: " + carried +
+                                ". Their numbers are those of a run still going.") +
          (missing.empty() ? "" : " Not in this report: " + missing + ".") +
-         " Their numbers are those of a run still going; the sweep's own report replaces this one once every "
-         "case "
-         "is finished.");
+         (base_unfinished ? " The base case " + x_name +
+                                " = 0 is itself unfinished: every ratio is against a flow "
+                                "still changing."
+                          : "") +
+         " The sweep's own report (DIR/report.html) is written once every case is finished.");
   }
   std::vector<std::string> unsteady;
   for (const auto& r : results) {
@@ -612,7 +617,7 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
       ch.y_label = "<Q_p> (d_p^3/tau)";
       ch.series.push_back(series("Q_p", pts, &Point::q));
       chart(ch, "fig2_flow_rate.png",
-            "Fig. 2: mean bulk flow rate (not normalised: the sweep has no " + x_name + " = 0 case).");
+            "Fig. 2: mean bulk flow rate (not normalised: " + scope + " has no " + x_name + " = 0 case).");
     }
   }
 
@@ -829,7 +834,7 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
         std::string v;
         if (max_x < 300) {
           v = verdict("not testable",
-                      "the sweep stops at N_r = " + fmt(max_x) +
+                      scope + " stops at N_r = " + fmt(max_x) +
                           " < 300, so a peak near 300 cannot be seen; the ratio at the largest N_r is " +
                           fmt(pts.back().*ratio));
         } else {
@@ -838,17 +843,17 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
           const Estimate top = (*peak).*ratio;
           const bool height = top.mean >= 3.5 && top.mean <= 14;
           const double above = top.err > 0 ? (top.mean - 1) / top.err : NAN;
-          v = verdict(position && height   ? "agree"
-                      : position || height ? "partly"
-                                           : "disagree",
-                      (interior ? std::string("peak position ") + (position ? "within" : "outside") +
-                                      " N_r = 200–400 (interior maximum)"
-                                : "no interior maximum: the largest ratio is at the sweep's largest N_r = " +
-                                      fmt(max_x) + ", so a peak is not shown (a larger N_r is needed)") +
-                          ", height " + (height ? "within" : "outside") +
-                          " a factor 2 of 7; the maximum is " +
-                          (std::isfinite(above) ? fmt(above, 2) + " σ" : std::string("(no error estimate)")) +
-                          " above the base case");
+          v = verdict(
+              position && height   ? "agree"
+              : position || height ? "partly"
+                                   : "disagree",
+              (interior ? std::string("peak position ") + (position ? "within" : "outside") +
+                              " N_r = 200–400 (interior maximum)"
+                        : "no interior maximum: the largest ratio is at the largest N_r of " + scope + ", " +
+                              fmt(max_x) + ", so a peak is not shown (a larger N_r is needed)") +
+                  ", height " + (height ? "within" : "outside") + " a factor 2 of 7; the maximum is " +
+                  (std::isfinite(above) ? fmt(above, 2) + " σ" : std::string("(no error estimate)")) +
+                  " above the base case");
         }
         t.rows.push_back({figure, "non-monotonic, peak near N_r ≈ 300 at ≈ 7× the base flow rate", ours, v});
       };
@@ -948,7 +953,11 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
         "more "
         "than 2 standard errors; errors of cases that are not steady are not meaningful error bars of a "
         "steady "
-        "state.");
+        "state." +
+        std::string(
+            interim ? " **Interim:** the verdicts compare the windows the cases have so far (of different "
+                      "lengths, some of runs still going); they are provisional."
+                    : ""));
   }
 
   // Run parameters and reductions.

@@ -941,20 +941,54 @@ CaseResult load_result(const Case& c) {
   return r;
 }
 
+namespace {
+
+// Why an interim report has no numbers for this case (it has no analysis and no carried segment).
+std::string left_out_reason(const Case& c) {
+  if (!fs::exists(c.dir / "scene.ini")) return "not started (no scene.ini)";
+  if (fs::exists(c.dir / "run.h5")) {
+    switch (inspect_trajectory(c.dir / "run.h5", c.scene).state) {
+      case TrajectoryState::kComplete:
+        return "run.h5 complete, not analysed yet (the sweep command analyses it)";
+      case TrajectoryState::kContinuable:
+        return "in progress or stopped, before any carried segment analysis";
+      default:
+        return "run.h5 without a checkpoint yet";
+    }
+  }
+  if (fs::exists(carried_checkpoint(c))) {
+    return "carried at t = " +
+           short_number(io::H5mdReader(carried_checkpoint(c).string()).times().back(), 6) +
+           " tau before its averaging window (no segment analysis)";
+  }
+  if (fs::exists(c.dir / "in.scene")) return "LIGGGHTS deck exported, not ingested";
+  return "not started";
+}
+
+// Finished: analysed, and its trajectory (here, or carried) reaches the run's end; an analysis
+// with neither (ingested LIGGGHTS dumps, or only analysis/ copied) is taken as it is.
+bool finished_for_report(const Case& c) {
+  if (!analysed(c)) return false;
+  for (const fs::path& traj : {c.dir / "run.h5", carried_checkpoint(c)}) {
+    if (fs::exists(traj)) return inspect_trajectory(traj, c.scene).state == TrajectoryState::kComplete;
+  }
+  return true;
+}
+
+}  // namespace
+
 std::vector<CaseResult> interim_results(const std::vector<Case>& cases, const fs::path& work,
                                         std::vector<std::string>& left_out) {
   std::vector<CaseResult> results;
   for (const auto& c : cases) {
     const std::string name = c.dir.filename().string();
-    if (analysed(c)) {
+    if (fs::exists(c.dir / "scene.ini") && finished_for_report(c)) {
       results.push_back(load_result(c));
       continue;
     }
     const auto segments = carried_segments(c);
-    if (segments.empty() || !fs::exists(carried_checkpoint(c))) {
-      left_out.push_back(name + (fs::exists(c.dir / "run.h5")
-                                     ? " (in progress, no carried segment analysed yet)"
-                                     : " (no analysis or carried segment)"));
+    if (segments.empty() || !fs::exists(c.dir / "scene.ini")) {
+      left_out.push_back(name + " (" + left_out_reason(c) + ")");
       continue;
     }
     const fs::path final_dir = work / name, partial = final_dir.string() + ".partial";
@@ -966,7 +1000,9 @@ std::vector<CaseResult> interim_results(const std::vector<Case>& cases, const fs
     try {
       cmd_merge(args);
     } catch (const std::exception& e) {
-      throw std::runtime_error(name + ": its carried segments do not merge: " + e.what());
+      fs::remove_all(partial);
+      throw std::runtime_error((c.dir / "carry").string() +
+                               ": its segment analyses do not merge: " + e.what());
     }
     fs::remove_all(final_dir);
     fs::rename(partial, final_dir);
@@ -975,11 +1011,20 @@ std::vector<CaseResult> interim_results(const std::vector<Case>& cases, const fs
     r.c = &c;
     r.analysis_dir = final_dir;
     r.summary = io::Json::parse(read_text(final_dir / "summary.json"), (final_dir / "summary.json").string());
+    const double t_segments = number_at(r.summary, {"window", "to_time"});
+    r.interim = "carried to " + short_number(t_segments, 5) + " τ, " + std::to_string(segments.size()) +
+                (segments.size() == 1 ? " segment" : " segments");
     // Segments are analysed only once the engine has recorded the steady state.
-    r.steady = io::H5mdReader(carried_checkpoint(c).string()).steady_state_time().has_value();
-    r.interim = "carried to " + short_number(number_at(r.summary, {"window", "to_time"}), 5) + " τ, " +
-                std::to_string(segments.size()) + (segments.size() == 1 ? " segment" : " segments") +
-                (fs::exists(c.dir / "run.h5") ? "; its run.h5 here is not included" : "");
+    r.steady = true;
+    if (fs::exists(carried_checkpoint(c))) {
+      const io::H5mdReader checkpoint(carried_checkpoint(c).string());
+      r.steady = checkpoint.steady_state_time().has_value();
+      // A checkpoint parked before its segment's analysis could be written lies beyond it.
+      const double t_checkpoint = checkpoint.times().back();
+      if (std::abs(t_checkpoint - t_segments) > 0.5 * c.scene.output_interval)
+        r.interim += "; carried checkpoint (snapshot) at " + short_number(t_checkpoint, 5) + " τ";
+    }
+    if (fs::exists(c.dir / "run.h5")) r.interim += "; its run.h5 here is not included";
     r.case_info["run"]["action"] = std::string("interim: carried segments merged");
     r.case_info["window"]["steady"] = r.steady;
     r.case_info["window"]["rule"] = std::string("recorded steady state (carried segments)");

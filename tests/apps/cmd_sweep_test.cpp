@@ -594,9 +594,10 @@ TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
   fs::remove(case100 / "case.json");
 
   ASSERT_EQ(sweep("--interim " + out.string(), dir / "log4.txt"), 0) << read_text(dir / "log4.txt");
-  EXPECT_NE(read_text(dir / "log4.txt")
-                .find("not in it: " + case10.filename().string() + " (no analysis or carried segment)"),
-            std::string::npos)
+  EXPECT_NE(
+      read_text(dir / "log4.txt")
+          .find("not in the interim report: " + case10.filename().string() + " (not started (no scene.ini))"),
+      std::string::npos)
       << read_text(dir / "log4.txt");
   EXPECT_FALSE(fs::exists(out / "report.md")) << "the sweep's own report waits for every case";
   ASSERT_EQ(sweep("--status " + out.string(), dir / "status.txt"), 0) << read_text(dir / "status.txt");
@@ -636,7 +637,8 @@ TEST(SweepArguments, InterimOfAFolderWithNothingAnalysedIsAClearError) {
             0)
       << read_text(dir / "log1.txt");
   EXPECT_EQ(sweep("--interim " + out.string(), dir / "log2.txt"), 1);
-  EXPECT_NE(read_text(dir / "log2.txt").find("interim: no case to report yet"), std::string::npos)
+  EXPECT_NE(read_text(dir / "log2.txt").find("out: no case to report yet (none finished or carried"),
+            std::string::npos)
       << read_text(dir / "log2.txt");
   EXPECT_EQ(sweep(kScene + " --interim " + out.string(), dir / "log3.txt"), 1);
   EXPECT_NE(read_text(dir / "log3.txt").find("--interim DIR reads the plan from DIR/sweep.json"),
