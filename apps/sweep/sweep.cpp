@@ -185,17 +185,27 @@ void analyze_segment(const Case& c, const fs::path& traj, std::optional<double> 
   fs::rename(partial, final_dir);
 }
 
-// case/analysis from the carried segments (powderflow merge).
-void merge_segments_into(const Case& c) {
-  const fs::path partial = c.dir / "analysis.partial", final_dir = c.dir / "analysis";
+// The carried segments' analyses merged into final_dir (powderflow merge;
+// written to final_dir.partial first, removed if the merge fails).
+void merge_segments_to(const Case& c, const fs::path& final_dir) {
+  const fs::path partial = final_dir.string() + ".partial";
   fs::remove_all(partial);
+  fs::create_directories(final_dir.parent_path());
   std::vector<std::string> args;
   for (const auto& seg : carried_segments(c)) args.push_back(seg.string());
   args.insert(args.end(), {"--out", partial.string()});
-  cmd_merge(args);
+  try {
+    cmd_merge(args);
+  } catch (const std::exception& e) {
+    fs::remove_all(partial);
+    throw std::runtime_error((c.dir / "carry").string() + ": its segment analyses do not merge: " + e.what());
+  }
   fs::remove_all(final_dir);
   fs::rename(partial, final_dir);
 }
+
+// case/analysis from the carried segments.
+void merge_segments_into(const Case& c) { merge_segments_to(c, c.dir / "analysis"); }
 
 // carry/checkpoint.h5 from the trajectory's last checkpoint, replaced atomically.
 void write_carried_checkpoint(const Case& c, const fs::path& traj) {
@@ -991,21 +1001,8 @@ std::vector<CaseResult> interim_results(const std::vector<Case>& cases, const fs
       left_out.push_back(name + " (" + left_out_reason(c) + ")");
       continue;
     }
-    const fs::path final_dir = work / name, partial = final_dir.string() + ".partial";
-    fs::remove_all(partial);
-    fs::create_directories(work);
-    std::vector<std::string> args;
-    for (const auto& seg : segments) args.push_back(seg.string());
-    args.insert(args.end(), {"--out", partial.string()});
-    try {
-      cmd_merge(args);
-    } catch (const std::exception& e) {
-      fs::remove_all(partial);
-      throw std::runtime_error((c.dir / "carry").string() +
-                               ": its segment analyses do not merge: " + e.what());
-    }
-    fs::remove_all(final_dir);
-    fs::rename(partial, final_dir);
+    const fs::path final_dir = work / name;
+    merge_segments_to(c, final_dir);
 
     CaseResult r;
     r.c = &c;
