@@ -161,7 +161,8 @@ int cmd_sweep(const Args& args) {
     if (!sweep::run_cases(plan, selected, threads, jobs, stop)) {
       std::cout << "stopped by signal " << stop_signal() << ": the running cases are parked; commit "
                 << plan.out.string() << "/case_*/carry and scene.ini;\n"
-                << "the same sweep command continues them (here or on another machine)\n";
+                << "the same sweep command continues them (here or on another machine); the report so far: "
+                << "powderflow sweep --interim " << plan.out.string() << "\n";
       return 128 + stop_signal();
     }
     std::string unfinished;  // only --only can leave cases unrun
@@ -170,7 +171,8 @@ int cmd_sweep(const Args& args) {
     }
     if (!only.empty() && !unfinished.empty()) {
       std::cout << "no report yet: " << plan.vary.key << " =" << unfinished
-                << " not finished (the same command without --only runs them)\n";
+                << " not finished (the same command without --only runs them; the report so far: powderflow "
+                << "sweep --interim " << plan.out.string() << ")\n";
       return 0;
     }
   }

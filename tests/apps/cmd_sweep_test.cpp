@@ -583,6 +583,9 @@ TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
                            out.string();
   const std::string longer = plan + " --set run.after_steady=0.03";
   ASSERT_EQ(sweep(longer + " --only 0", dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  EXPECT_NE(read_text(dir / "log1.txt").find("the report so far: powderflow sweep --interim " + out.string()),
+            std::string::npos)
+      << read_text(dir / "log1.txt");
   ASSERT_EQ(sweep("--interim " + out.string(), dir / "log1b.txt"), 0) << read_text(dir / "log1b.txt");
   // A shorter window finishes case 100 early; under the longer one it is unfinished: park it.
   ASSERT_EQ(sweep(plan + " --set run.after_steady=0.015 --only 100", dir / "log2.txt"), 0)
