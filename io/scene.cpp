@@ -13,13 +13,31 @@ namespace po = boost::program_options;
 
 namespace powderflow::io {
 
-SceneError::SceneError(const std::string& file, const std::string& key, int line,
-                       const std::string& what)
-    : std::runtime_error(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
-                         (key.empty() ? std::string() : "key '" + key + "': ") + what),
-      file_(file),
-      key_(key),
-      line_(line) {}
+namespace {
+
+// "FILE[:LINE]: [key 'KEY': ]WHAT", appended piece by piece: a literal + std::string
+// temporary trips GCC 12's false -Wrestrict (bug 105329).
+std::string scene_error_text(const std::string& file, const std::string& key, int line,
+                             const std::string& what) {
+  std::string text = file;
+  if (line > 0) {
+    text += ':';
+    text += std::to_string(line);
+  }
+  text += ": ";
+  if (!key.empty()) {
+    text += "key '";
+    text += key;
+    text += "': ";
+  }
+  text += what;
+  return text;
+}
+
+}  // namespace
+
+SceneError::SceneError(const std::string& file, const std::string& key, int line, const std::string& what)
+    : std::runtime_error(scene_error_text(file, key, line, what)), file_(file), key_(key), line_(line) {}
 
 std::string pair_name(int a, int b) { return kSpeciesNames[a] + "-" + kSpeciesNames[b]; }
 
@@ -116,7 +134,12 @@ template <class Int>
 KeyDef int_key(std::string key, std::string unit, Int def, std::int64_t lo, std::int64_t hi,
                std::string description, std::function<Int&(Scene&)> at) {
   KeyDef k;
-  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  // Appended piece by piece: "[" + std::string trips GCC 12's false -Wrestrict (bug 105329).
+  std::string range = "[";
+  range += std::to_string(lo);
+  range += ", ";
+  range += std::to_string(hi);
+  range += "]";
   k.doc = {key, unit, std::to_string(def), "integer in " + range, description};
   k.assign = [at, lo, hi, range](Scene& s, const std::string& v) {
     const std::int64_t x = parse_int(v, "expected an integer in " + range);
