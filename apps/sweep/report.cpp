@@ -450,7 +450,8 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
                                 " = 0 is itself unfinished: every ratio is against a flow "
                                 "still changing."
                           : "") +
-         " The sweep's own report (DIR/report.html) is written once every case is finished.");
+         " The sweep's own report (`" + (plan.out / "report.html").string() +
+         "`) is written once every case is finished.");
   }
   std::vector<std::string> unsteady;
   for (const auto& r : results) {
