@@ -95,26 +95,7 @@ int cmd_sweep(const Args& args) {
       sweep::print_status(plan, cases, std::cout);
       return 0;
     }
-    // Made whole in interim.partial/, then swapped in: a failure leaves the last interim report as it was.
-    const auto dir = plan.out / "interim", partial = plan.out / "interim.partial";
-    std::filesystem::remove_all(partial);
-    std::vector<std::string> left_out;
-    const auto results = sweep::interim_results(cases, partial, left_out);
-    for (const auto& m : left_out) std::cout << "  not in the interim report: " << m << "\n";
-    if (results.empty()) {
-      std::filesystem::remove_all(partial);
-      throw std::runtime_error(plan.out.string() +
-                               ": no case to report yet (none finished or carried with a "
-                               "segment analysis)");
-    }
-    try {
-      sweep::write_report(plan, results, partial, left_out);
-    } catch (...) {
-      std::filesystem::remove_all(partial);
-      throw;
-    }
-    std::filesystem::remove_all(dir);
-    std::filesystem::rename(partial, dir);
+    const auto dir = sweep::write_interim_report(plan, cases, std::cout);
     std::cout << "interim report: " << (dir / "report.html").string() << " and "
               << (dir / "report.md").string() << "\n";
     return 0;

@@ -369,6 +369,27 @@ void write_report(const Plan& plan, const std::vector<Case>& cases) {
   write_report(plan, results, plan.out);
 }
 
+fs::path write_interim_report(const Plan& plan, const std::vector<Case>& cases, std::ostream& log) {
+  const fs::path dir = plan.out / "interim", partial = plan.out / "interim.partial";
+  fs::remove_all(partial);
+  try {
+    std::vector<std::string> left_out;
+    const auto results = interim_results(cases, partial, left_out);
+    for (const auto& m : left_out) log << "  not in the interim report: " << m << "\n";
+    if (results.empty()) {
+      throw std::runtime_error(plan.out.string() +
+                               ": no case to report yet (none finished or carried with a segment analysis)");
+    }
+    write_report(plan, results, partial, left_out);
+  } catch (...) {
+    fs::remove_all(partial);
+    throw;
+  }
+  fs::remove_all(dir);
+  fs::rename(partial, dir);
+  return dir;
+}
+
 void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, const fs::path& out_dir,
                   const std::vector<std::string>& left_out) {
   if (results_in.empty()) throw std::runtime_error(out_dir.string() + ": no case to report yet");

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,13 @@ namespace powderflow::apps::sweep {
 
 // DIR/report.{html,md}. Throws if a case has not been analysed.
 void write_report(const Plan& plan, const std::vector<Case>& cases);
+
+// --interim: the report of the folder as it stands (interim_results) into
+// DIR/interim/, made whole in DIR/interim.partial/ and swapped in, so a failure
+// leaves the previous one. Names each case left out on `log`; throws when no
+// case has anything to show. Returns DIR/interim.
+std::filesystem::path write_interim_report(const Plan& plan, const std::vector<Case>& cases,
+                                           std::ostream& log);
 
 // The same report of `results` into out_dir (the interim report: interim_results;
 // left_out names the cases it lacks).
