@@ -30,6 +30,17 @@ constexpr const char* kNumberRatioKey = "lubricant.number_ratio";
 
 double or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
 
+// sweep.json keeps the scene's absolute path (a resumed sweep may start from another folder);
+// the report's command shows it from here when it lies below, so it can be copied.
+std::string scene_as_typed_here(const std::string& scene_path) {
+  const fs::path p(scene_path);
+  if (!p.is_absolute()) return scene_path;
+  std::error_code ec;
+  const fs::path rel = fs::relative(p, fs::current_path(ec), ec);
+  if (ec || rel.empty() || *rel.begin() == "..") return scene_path;
+  return rel.string();
+}
+
 // ---- a document rendered both as Markdown and as HTML ----------------------------
 
 struct Table {
@@ -437,7 +448,8 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
             return v;
           }());
   {
-    std::string cmd = "powderflow sweep " + plan.scene_path + " --vary " + plan.vary.key + "=";
+    std::string cmd =
+        "powderflow sweep " + scene_as_typed_here(plan.scene_path) + " --vary " + plan.vary.key + "=";
     for (std::size_t k = 0; k < plan.vary.value_texts.size(); ++k)
       cmd += (k ? "," : "") + plan.vary.value_texts[k];
     for (const auto& w : plan.with) {

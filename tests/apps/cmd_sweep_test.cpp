@@ -631,6 +631,19 @@ TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
   EXPECT_EQ(done.rfind("# Sweep report:", 0), 0u) << done.substr(0, 200);
   EXPECT_EQ(done.find("unfinished"), std::string::npos);
   EXPECT_EQ(done, read_text(out / "report.md"));
+
+  // sweep.json keeps the scene's absolute path; from a folder above the scene the
+  // report's command names it from there, so it can be copied.
+  ASSERT_EQ(shell("cd " + std::string(POWDERFLOW_SOURCE_DIR) + " && " + POWDERFLOW_BINARY +
+                      " sweep --interim " + out.string(),
+                  dir / "log7.txt"),
+            0)
+      << read_text(dir / "log7.txt");
+  EXPECT_NE(read_text(interim / "report.md").find("Made by `powderflow sweep examples/demo.ini --vary"),
+            std::string::npos)
+      << read_text(interim / "report.md").substr(0, 600);
+  EXPECT_NE(done.find("Made by `powderflow sweep " + kScene + " --vary"), std::string::npos)
+      << "from elsewhere the path stays absolute";
 }
 
 TEST(SweepArguments, InterimOfAFolderWithNothingAnalysedIsAClearError) {
