@@ -675,9 +675,13 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     const std::string name = c.dir.filename().string();
     const fs::path traj = c.dir / "run.h5";
     const TrajectoryInfo info = inspect_trajectory(traj, c.scene);
+    // A parked case is recorded under the plan it was parked with, as a run records it: a longer
+    // plan than the case's last run makes it unfinished (for --interim and --status).
     if (info.state == TrajectoryState::kMissing) {
-      log_line(plan.out, name + (fs::exists(carried_checkpoint(c)) ? ": already carried (no run.h5 here)"
-                                                                   : ": nothing to park (no run.h5)"));
+      const bool carried = fs::exists(carried_checkpoint(c));
+      if (carried) write_text(c.dir / "scene.ini", io::to_ini(c.scene));
+      log_line(plan.out,
+               name + (carried ? ": already carried (no run.h5 here)" : ": nothing to park (no run.h5)"));
       continue;
     }
     if (info.state == TrajectoryState::kUnusable) {
@@ -696,6 +700,7 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
       }
     }
     fs::create_directories(c.dir / "carry");
+    write_text(c.dir / "scene.ini", io::to_ini(c.scene));
     // Only frames of the averaging window are worth carrying as an analysis.
     const bool has_window = steady_time && last_frame_time >= *steady_time;
     if (has_window) analyze_segment(c, traj, std::nullopt);

@@ -593,8 +593,18 @@ TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
   ASSERT_EQ(sweep(longer + " --park", dir / "log3.txt"), 0) << read_text(dir / "log3.txt");
   const fs::path case100 = out / kCase100, case10 = out / "case_lubricant.number_ratio=10";
   ASSERT_TRUE(fs::exists(case100 / "carry" / "checkpoint.h5"));
-  fs::remove_all(case100 / "analysis");  // as on another machine: only carry/ moved
-  fs::remove(case100 / "case.json");
+  // Parking records the longer plan, so the shorter run's analysis left beside it is not taken as finished.
+  EXPECT_NE(read_text(case100 / "scene.ini").find("after_steady = 0.03"), std::string::npos);
+  {  // so is a case carried before (no run.h5 here) that a later plan parks again
+    std::string ini = read_text(case100 / "scene.ini");
+    ini.replace(ini.find("after_steady = 0.03"), 19, "after_steady = 0.015");
+    std::ofstream(case100 / "scene.ini") << ini;
+  }
+  ASSERT_EQ(sweep(longer + " --park", dir / "log3b.txt"), 0) << read_text(dir / "log3b.txt");
+  EXPECT_NE(read_text(dir / "log3b.txt").find("already carried"), std::string::npos)
+      << read_text(dir / "log3b.txt");
+  EXPECT_NE(read_text(case100 / "scene.ini").find("after_steady = 0.03"), std::string::npos);
+  ASSERT_TRUE(fs::exists(case100 / "analysis" / "summary.json"));
 
   ASSERT_EQ(sweep("--interim " + out.string(), dir / "log4.txt"), 0) << read_text(dir / "log4.txt");
   EXPECT_NE(
