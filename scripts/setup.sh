@@ -8,7 +8,7 @@ packages=(
   libhdf5-dev hdf5-tools zlib1g-dev
   libeigen3-dev libboost-program-options-dev
   libvtk9-dev xvfb xauth
-  libgtest-dev
+  libgtest-dev python3
 )
 # The peer engine (without its recommended paraview, which conflicts with libvtk9-dev)
 # and the browser the report test opens the sweep report in.

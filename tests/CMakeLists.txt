@@ -21,6 +21,7 @@ add_subdirectory(viz)
 add_subdirectory(architecture)
 add_subdirectory(reliability)
 add_subdirectory(apps)
+add_subdirectory(scripts)
 
 # The sanitizer stage of scripts/test.sh runs only the unit and verification
 # tests: it builds just their programs (and powderflow, which they run).
