@@ -148,8 +148,12 @@ std::string liggghts_input_text(const Scene& scene, const Frame& initial, const 
   in << "\npair_style gran model hertz tangential history cohesion "
      << (scene.cohesion_model == CohesionModel::kSjkr ? "sjkr" : "sjkr2") << rolling_model
      << (scene.tangential_reduce ? " tangential_reduce on" : "") << "\npair_coeff * *\n\n"
-     << "timestep " << num(scene.time_step) << "\n\n"
-     << "group bed type 3\ngroup mobile subtract all bed\n"
+     << "timestep " << num(scene.time_step) << "\n\n";
+  if (options.first_step > 0) {
+    in << "# Continues a powderflow trajectory from its state at step " << options.first_step
+       << "; LIGGGHTS's tangential springs start at zero.\nreset_timestep " << options.first_step << "\n\n";
+  }
+  in << "group bed type 3\ngroup mobile subtract all bed\n"
      << "fix integrate mobile nve/sphere\n";
   if (scene.gravity > 0) {
     in << "fix gravity mobile gravity " << num(scene.gravity) << " vector " << num(std::sin(theta)) << " 0 "
@@ -163,10 +167,12 @@ std::string liggghts_input_text(const Scene& scene, const Frame& initial, const 
   }
   in << "\ncompute ke mobile ke\nthermo_style custom step atoms c_ke\nthermo " << options.thermo_every
      << "\nthermo_modify lost ignore norm no\n\n"
-     << "# Full precision: contact counts from dumps need it (docs/analysis.md).\n"
+     << "# Full precision: contact counts from dumps need it (docs/analysis.md); the masses, so that\n"
+     << "# the kinetic energy read back needs no density reading.\n"
      << "dump traj all custom " << dump_every << " " << options.dump_file
-     << " id type x y z vx vy vz omegax omegay omegaz radius\n"
-     << "dump_modify traj sort id format \"%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\"\n\n"
+     << " id type x y z vx vy vz omegax omegay omegaz radius mass\n"
+     << "dump_modify traj sort id format \"%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g "
+        "%.17g\"\n\n"
      << "run " << run_steps << "\n";
   return in.str();
 }

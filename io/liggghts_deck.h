@@ -22,6 +22,9 @@ struct LiggghtsDeckOptions {
   std::int64_t run_steps = -1;                 // -1: scene duration / time step
   std::int64_t dump_every = -1;                // -1: scene output interval / time step
   std::int64_t thermo_every = 1000;
+  // > 0: the deck continues a trajectory whose state is at this step (`reset_timestep`), so the
+  // dumps' steps, and the times read from them (step x timestep), go on from it.
+  std::int64_t first_step = 0;
   double skin = -1;                            // -1: 0.4 lubricant diameters
   // Restitution handed to LIGGGHTS per species pair. Defaults to the scene's;
   // the engine passes its calibrated effective values when it calibrates.
