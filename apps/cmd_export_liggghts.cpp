@@ -93,7 +93,7 @@ int cmd_export_liggghts(const Args& args) {
   if (!restart.empty()) {
     deck.first_step = initial.step;
     if (steps < 0) deck.run_steps = std::llround(scene.duration / scene.time_step) - initial.step;
-    if (deck.run_steps <= 0) {
+    if (steps < 0 && deck.run_steps <= 0) {
       std::ostringstream msg;
       msg << restart << ": its checkpoint at t = " << initial.time
           << " tau already reaches run.duration = " << scene.duration
