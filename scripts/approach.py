@@ -72,11 +72,14 @@ def linear_fit(columns, y):
     return c, ssr
 
 
+T_MAX = 1e5  # tau: the exponential scan's last time constant
+
+
 def exponential_fit(t, v):
     t0 = t[0]
     ones = [1.0] * len(t)
     fits = []
-    for i in range(401):  # T from 1 to 1e5 tau, log spaced
+    for i in range(401):  # T from 1 to T_MAX, log spaced
         T = 10 ** (i / 80.0)
         (v_inf, minus_a), ssr = linear_fit([ones, [math.exp(-(x - t0) / T) for x in t]], v)
         fits.append((ssr, T, v_inf, -minus_a))
@@ -119,8 +122,15 @@ def main():
         return f"<Q_p> = {q:.1f} = {q / args.q0:.2f}x (layer reading {q * layer / args.ql0:.2f}x)"
 
     (ssr, T, v_inf, amp), lo, hi, rms = exponential_fit(t, v)
-    print(f"exponential: v_inf = {v_inf:.3f} (1-sigma {lo:.3f}-{hi:.3f}), T = {T:.0f} tau, A = {amp:.3f}, "
-          f"rms residual {rms:.3f}; steady {ratios(v_inf)}; 95 % of the way at t = {t[0] + T * math.log(20):.0f} tau")
+    # A best time constant at the scan's end, or shorter than the windows' spacing, fits noise.
+    resolved = min(b - a for a, b in zip(t, t[1:])) <= T < T_MAX
+    if not resolved:
+        print(f"exponential: no approach to resolve (the best time constant, {T:.3g} tau, is at the scan's end "
+              f"or within one window: the windows are level within rms residual {rms:.3f}); "
+              f"mean v = {sum(v) / len(v):.3f}: {ratios(sum(v) / len(v))}")
+    else:
+        print(f"exponential: v_inf = {v_inf:.3f} (1-sigma {lo:.3f}-{hi:.3f}), T = {T:.0f} tau, A = {amp:.3f}, "
+              f"rms residual {rms:.3f}; steady {ratios(v_inf)}; 95 % of the way at t = {t[0] + T * math.log(20):.0f} tau")
     c0, c1, c2, tm, qssr = quadratic_fit(t, v)
     qrms = math.sqrt(qssr / (len(t) - 3)) if len(t) > 3 else float("nan")
     slope_end = c1 + 2 * c2 * (t[-1] - tm)
@@ -134,7 +144,7 @@ def main():
         line += "; the acceleration is not falling: no level"
     print(line)
     for at in args.predict:
-        v_exp = v_inf - amp * math.exp(-(at - t[0]) / T)
+        v_exp = v_inf - amp * math.exp(-(at - t[0]) / T) if resolved else float("nan")
         v_quad = c0 + c1 * (at - tm) + c2 * (at - tm) ** 2
         print(f"at t = {at:g} tau: exponential v = {v_exp:.3f}, constant deceleration v = {v_quad:.3f} "
               f"(difference {abs(v_exp - v_quad) / rms:.1f} rms residuals)")

@@ -58,6 +58,14 @@ class Approach(unittest.TestCase):
         self.assertEqual(done.returncode, 0, done.stderr)
         self.assertIn("levels off at t* = 250 tau, v = 7.000: <Q_p> = 133.0 = 7.00x", done.stdout)
 
+    def test_a_level_flow_has_no_approach_to_resolve(self):
+        edges = [180 + 5 * k for k in range(10)]
+        wobble = [0.03, -0.02, 0.01, -0.03, 0.02, 0.0, -0.01, 0.02, -0.02]
+        done, _ = self.run_script(windows_text(lambda x: 6.8 + wobble[int((x - 180) // 5)], edges), "--from", "180")
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn("exponential: no approach to resolve", done.stdout)
+        self.assertIn("mean v = 6.800", done.stdout)
+
     def test_overlapping_and_early_windows_are_dropped(self):
         rows = [(62.9, 76.4, 1, 1, 1), (76.4, 83.9, 2, 2, 2), (76.4, 78, 3, 3, 3), (78, 80, 4, 4, 4),
                 (70, 75, 5, 5, 5)]
