@@ -16,6 +16,7 @@
 
 #include "io/h5md_reader.h"
 #include "io/liggghts_dump.h"
+#include "tests/apps/shell_program.h"
 
 namespace powderflow {
 namespace {
@@ -30,29 +31,11 @@ const std::string kSettled = " --set run.output_interval=0.05";
 const std::string kShort =
     " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.005";
 
-fs::path scratch(const std::string& name) {
-  const auto tag = std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000);
-  const auto dir = fs::temp_directory_path() / ("powderflow_export_test_" + tag + "_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using apps_test::powderflow;
+using apps_test::read_text;
+using apps_test::shell;
 
-int shell(const std::string& cmd, const fs::path& log) {
-  const int status = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-int powderflow(const std::string& args, const fs::path& log) {
-  return shell(std::string(POWDERFLOW_BINARY) + " " + args, log);
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path scratch(const std::string& name) { return apps_test::scratch("export", name); }
 
 bool have_liggghts() { return std::system("command -v liggghts >/dev/null 2>&1") == 0; }
 

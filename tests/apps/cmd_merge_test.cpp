@@ -16,27 +16,15 @@
 #include <sstream>
 
 #include "io/json.h"
+#include "tests/apps/shell_program.h"
 
 namespace powderflow {
 namespace {
 
 namespace fs = std::filesystem;
 
-int shell(const std::string& cmd, const fs::path& log) {
-  const int status = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-int powderflow(const std::string& args, const fs::path& log) {
-  return shell(std::string(POWDERFLOW_BINARY) + " " + args, log);
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using apps_test::powderflow;
+using apps_test::read_text;
 
 io::Json summary(const fs::path& dir) {
   return io::Json::parse(read_text(dir / "summary.json"), "summary.json");

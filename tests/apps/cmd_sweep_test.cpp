@@ -24,11 +24,14 @@
 
 #include "io/h5md_reader.h"
 #include "io/json.h"
+#include "tests/apps/shell_program.h"
 
 namespace powderflow {
 namespace {
 
 namespace fs = std::filesystem;
+using apps_test::read_text;
+using apps_test::shell;
 
 const std::string kScene = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
 // Short cases: 0.02 tau settling + 0.04 tau flow at the demo's dt = 1e-5,
@@ -37,30 +40,10 @@ const std::string kShort =
     " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.005 --set "
     "run.flush_every=1";
 
-// Per build (two checkouts testing at once must not share folders).
-const std::string kBuildTag = std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000);
-
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("powderflow_sweep_test_" + kBuildTag + "_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-int shell(const std::string& cmd, const fs::path& log) {
-  const int status = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+fs::path scratch(const std::string& name) { return apps_test::scratch("sweep", name); }
 
 int sweep(const std::string& args, const fs::path& log) {
   return shell(std::string(POWDERFLOW_BINARY) + " sweep " + args, log);
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 io::Json summary_of(const fs::path& case_dir) {
@@ -141,7 +124,8 @@ const std::string kCase100 = "case_lubricant.number_ratio=100";
 class TinySweep : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("powderflow_sweep_test_" + kBuildTag + "_tiny"));
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("powderflow_sweep_test_" + apps_test::build_tag() + "_tiny"));
     fs::create_directories(*dir_);
     const int lock = open((*dir_ / "lock").c_str(), O_CREAT | O_RDWR, 0644);
     flock(lock, LOCK_EX);
