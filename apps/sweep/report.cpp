@@ -225,7 +225,33 @@ struct Point {
   double x = 0;
   Estimate q, ratio, layer_q, layer_ratio, thickness, n_pp, n_pl, n_ll, coverage, coated, free_lubricant,
       fallen;
+  // The later window the analysis suggests (MSER-5: stationarity.suggested_from
+  // to the window's end); NaN without a suggestion or an instants.csv (an older
+  // analysis). late_at_limit: MSER cut at its limit, no stationary tail found.
+  double late_from = NAN;
+  bool late_at_limit = false;
+  Estimate late_q, late_ratio;
 };
+
+// ⟨Q_p⟩ from p.late_from: the same per-instant table and block-averaging
+// estimator as the window's own mean.
+void add_late_window(const CaseResult& r, Point& p) {
+  const fs::path instants = r.analysis_dir / "instants.csv";
+  const double from = number_at(r.summary, {"stationarity", "suggested_from"});
+  if (!std::isfinite(from) || !fs::exists(instants)) return;
+  const InstantTable table = InstantTable::from_csv(read_csv(instants));
+  const auto first = static_cast<std::size_t>(std::lower_bound(table.time.begin(), table.time.end(), from) -
+                                              table.time.begin());
+  if (first >= table.time.size() || !table.has("flow_rate_bulk")) return;
+  const analysis::BlockEstimate e = table.estimate("flow_rate_bulk", first, table.time.size());
+  p.late_from = from;
+  p.late_q = {e.mean, e.std_error};
+  const io::Json* st = r.summary.find("stationarity");
+  const io::Json* by = st->find("suggested_from_set_by");
+  const io::Json* key = by && by->is_string() ? st->find(by->as_string()) : nullptr;
+  const io::Json* limit = key ? key->find("mser_at_limit") : nullptr;
+  p.late_at_limit = limit && limit->is_bool() && limit->as_bool();
+}
 
 std::vector<Point> points_of(const std::vector<CaseResult>& results, std::optional<std::size_t> base) {
   std::vector<Point> pts;
@@ -243,11 +269,13 @@ std::vector<Point> points_of(const std::vector<CaseResult>& results, std::option
     p.coated = estimate(r.summary, {"coverage", "fraction_above_0.9"});
     p.free_lubricant = estimate(r.summary, {"coverage", "free_lubricant"});
     p.fallen = estimate(r.summary, {"fallen"});
+    add_late_window(r, p);
     pts.push_back(p);
   }
   if (base) {
     for (const auto& [q, ratio] :
-         {std::pair{&Point::q, &Point::ratio}, std::pair{&Point::layer_q, &Point::layer_ratio}}) {
+         {std::pair{&Point::q, &Point::ratio}, std::pair{&Point::layer_q, &Point::layer_ratio},
+          std::pair{&Point::late_q, &Point::late_ratio}}) {
       const Estimate q0 = pts[*base].*q;
       for (std::size_t k = 0; k < pts.size(); ++k) {
         const Estimate qk = pts[k].*q;
@@ -275,6 +303,64 @@ viz::Series series(const std::string& label, const std::vector<Point>& pts, Esti
     s.yerr.push_back(or_zero((p.*field).err));
   }
   return s;
+}
+
+// Fig. 2 over each case's window against over the later window from its
+// MSER-5 start: ⟨Q_p⟩ and the ratio, each change in units of the larger of the
+// two error bars (a drifting window's block error is inflated by the drift, so
+// the later one may be the smaller).
+std::vector<Block> window_sensitivity(const std::vector<Point>& pts, const std::string& x_name) {
+  Table t{{x_name, "window from (τ)", "MSER-5 start (τ)", "set by", "⟨Q_p⟩ (d_p³/τ)", "⟨Q_p⟩ from there",
+           "change", "⟨Q_p⟩/⟨Q_p0⟩", "⟨Q_p⟩/⟨Q_p0⟩ from there", "change"},
+          {}};
+  const auto change = [](const Estimate& whole, const Estimate& later, double& z) {
+    const double bar = std::max(or_zero(whole.err), or_zero(later.err));
+    z = bar > 0 ? (later.mean - whole.mean) / bar : NAN;
+    return std::isfinite(z) ? fmt(z, 2) + " σ" : std::string("–");
+  };
+  std::string moved;
+  for (const auto& p : pts) {
+    const double window_from = number_at(p.r->summary, {"window", "from_time"});
+    const bool later = p.late_from > window_from;
+    const io::Json* st = p.r->summary.find("stationarity");
+    const io::Json* by = st ? st->find("suggested_from_set_by") : nullptr;
+    double z_q = NAN, z_ratio = NAN;
+    const std::string q_change = later ? change(p.q, p.late_q, z_q) : "same window";
+    const std::string ratio_change = later && p.ratio.err > 0 ? change(p.ratio, p.late_ratio, z_ratio) : "–";
+    t.rows.push_back({p.r->c->value_text, fmt(window_from, 4), fmt(p.late_from, 4),
+                      (by && by->is_string() ? by->as_string() : "–") +
+                          (p.late_at_limit ? " (at the limit: still relaxing)" : ""),
+                      fmt(p.q), fmt(p.late_q), q_change, fmt(p.ratio), fmt(p.late_ratio), ratio_change});
+    const double z = p.ratio.err > 0 ? z_ratio : z_q;  // the base case's ratio is 1 by definition
+    if (std::abs(z) > 1) {
+      moved += std::string(moved.empty() ? "" : "; ") + x_name + " = " + p.r->c->value_text +
+               (p.ratio.err > 0 ? " (ratio " + fmt(p.ratio.mean) + " → " + fmt(p.late_ratio.mean)
+                                : " (⟨Q_p⟩ " + fmt(p.q.mean) + " → " + fmt(p.late_q.mean)) +
+               ", " + fmt(z, 2) + " σ)";
+    }
+  }
+  std::vector<Block> out;
+  out.push_back(
+      {Block::kParagraph,
+       "**Window start.** Fig. 2 over each case's averaging window, and over the later window from "
+       "where the case's averaged quantities stop relaxing (MSER-5, the latest start over ⟨Q_p⟩, "
+       "thickness, contact counts, coverage and lubricant height; the ratio against the base case's "
+       "own later window). Each change is in units of the larger of the two error bars.",
+       {},
+       {}});
+  out.push_back({Block::kTable, "", std::move(t), {}});
+  out.push_back({Block::kParagraph,
+                 moved.empty()
+                     ? "The later windows move no case's ratio (the base case: its ⟨Q_p⟩) beyond its "
+                       "error bars: the window's start does not change Fig. 2."
+                     : "**The window's start matters:** the later window moves the reading beyond "
+                       "its error bars at " +
+                           moved +
+                           ". There the averaging window still holds part of the transient; the "
+                           "later reading is the closer to the steady value.",
+                 {},
+                 {}});
+  return out;
 }
 
 // ---- snapshots ---------------------------------------------------------------------
@@ -639,13 +725,31 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
         ch.series.push_back(series("layer read as solid", pts, &Point::layer_ratio));
         ch.legend = true;
       }
+      // The window's start against a later one: shown when every case has a
+      // suggestion and some case's lies past its window's start.
+      const bool late_reading =
+          std::all_of(pts.begin(), pts.end(),
+                      [](const Point& p) { return std::isfinite(p.late_ratio.mean); }) &&
+          std::any_of(pts.begin(), pts.end(), [](const Point& p) {
+            return p.late_from > number_at(p.r->summary, {"window", "from_time"});
+          });
+      if (late_reading) {
+        ch.series.push_back(series("solid flux from each case's MSER-5 start", pts, &Point::late_ratio));
+        ch.legend = true;
+      }
       chart(ch, "fig2_flow_rate_ratio.png",
             "Fig. 2: mean bulk flow rate normalised by the " + x_name + " = 0 case, with standard errors" +
                 (layer_reading
                      ? std::string(": the bulk's solid flux, and the paper's width × thickness reading, "
                                    "L_y ∫ v_x dz over the flowing layer as if it were solid (it grows when "
                                    "the layer dilates; docs/analysis.md).")
-                     : std::string(".")));
+                     : std::string(".")) +
+                (late_reading ? std::string(" The solid flux is also shown averaged from where each case's "
+                                            "quantities stop relaxing (table below).")
+                              : std::string()));
+      if (late_reading) {
+        for (auto& b : window_sensitivity(pts, x_name)) doc.push_back(std::move(b));
+      }
     } else {
       ch.title = "<Q_p> vs " + x_name;
       ch.y_label = "<Q_p> (d_p^3/tau)";

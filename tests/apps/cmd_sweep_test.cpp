@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -168,6 +169,71 @@ TEST(Sweep, ASteadyCaseIsReportedSteady) {
   EXPECT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "from_time"}), 0.0, 1e-9);
   EXPECT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "to_time"}), 0.015, 1e-9)
       << "ended by after_steady";
+}
+
+// The mean of an analysis's instants.csv column over the rows from time `from`.
+double mean_from(const fs::path& instants, const std::string& column, double from) {
+  std::istringstream text(read_text(instants));
+  std::string line, cell;
+  std::getline(text, line);
+  std::vector<std::string> header;
+  for (std::istringstream h(line); std::getline(h, cell, ',');) header.push_back(cell);
+  const auto col = static_cast<std::size_t>(std::find(header.begin(), header.end(), column) - header.begin());
+  double sum = 0;
+  int n = 0;
+  while (std::getline(text, line)) {
+    std::vector<double> row;
+    for (std::istringstream r(line); std::getline(r, cell, ',');)
+      row.push_back(cell.empty() ? NAN : std::stod(cell));
+    if (row.at(0) >= from) sum += row.at(col), ++n;
+  }
+  return n ? sum / n : NAN;
+}
+
+// Fig. 2 is also read from each case's MSER-5 start (stationarity.suggested_from):
+// the flows accelerate from rest over the whole window, so the later window
+// starts past the window's start, and the report's ratio from there is the
+// two cases' ⟨Q_p⟩ over their own later windows.
+TEST(Sweep, Fig2IsAlsoReadFromEachCasesMserStart) {
+  const auto dir = scratch("late_window");
+  const std::string args =
+      kScene + " --vary lubricant.number_ratio=0,10 --out " + (dir / "out").string() +
+      " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.0005"
+      " --set run.flush_every=10";
+  ASSERT_EQ(sweep(args, dir / "log.txt"), 0) << read_text(dir / "log.txt");
+  const std::string md = read_text(dir / "out" / "report.md");
+  const auto table = md.find("| MSER-5 start (τ) |");
+  ASSERT_NE(table, std::string::npos) << md.substr(0, 3000);
+  const auto row_of = [&](const std::string& value) {
+    const auto at_row = md.find("\n| " + value + " | ", table);
+    return at_row == std::string::npos ? std::string()
+                                       : md.substr(at_row + 1, md.find('\n', at_row + 1) - at_row - 1);
+  };
+  const std::string case10 = "case_lubricant.number_ratio=10";
+  double late[2];
+  int k = 0;
+  for (const auto& c : {kCase0, case10}) {
+    const io::Json summary = summary_of(dir / "out" / c);
+    const double from = at(summary, {"stationarity", "suggested_from"});
+    EXPECT_GT(from, at(summary, {"window", "from_time"}) + 1e-9) << c;
+    late[k++] = mean_from(dir / "out" / c / "analysis" / "instants.csv", "flow_rate_bulk", from);
+    std::ostringstream start;
+    start << std::setprecision(4) << from;
+    EXPECT_NE(row_of(c == kCase0 ? "0" : "10").find(" | " + start.str() + " | "), std::string::npos)
+        << row_of(c == kCase0 ? "0" : "10") << "\nMSER start " << start.str();
+  }
+  std::ostringstream base_q, q10, ratio;
+  base_q << std::setprecision(3) << late[0];
+  q10 << std::setprecision(3) << late[1];
+  ratio << std::setprecision(3) << late[1] / late[0];
+  EXPECT_NE(row_of("0").find(" | " + base_q.str() + " ± "), std::string::npos) << row_of("0") << "\n"
+                                                                               << base_q.str();
+  EXPECT_NE(row_of("10").find(" | " + q10.str() + " ± "), std::string::npos) << row_of("10") << "\n"
+                                                                             << q10.str();
+  EXPECT_NE(row_of("10").find(" | " + ratio.str() + " ± "), std::string::npos) << row_of("10") << "\n"
+                                                                               << ratio.str();
+  EXPECT_NE(md.find("solid flux is also shown averaged from where each case's quantities stop relaxing"),
+            std::string::npos);
 }
 
 TEST_F(TinySweep, ProducesTheReportWithAllSections) {
