@@ -6,7 +6,9 @@
 #   STATES (where settled states are kept between runs, default $BUILD/bench-states),
 #   START_<N_r> (a trajectory with a checkpoint, e.g. a parked sweep case's carry/checkpoint.h5: start
 #   from that flowing state instead of a settled one; powderflow continues it with its contact
-#   history, LIGGGHTS starts from its particles without history).
+#   history, LIGGGHTS starts from its particles without history),
+#   SCENE_<N_r> (the scene for that N_r, default examples/seed_nr<N_r>.ini: with START_<N_r> from a
+#   sweep case, that case's scene.ini, so both engines run the physics the checkpoint was made with).
 # 1. Our engine builds the chute from the scene's seed and settles it inside the side walls at
 #    SETTLE_DT (deterministic: the same state on any thread count); the walls are removed and the
 #    state saved. 2. The LIGGGHTS deck is written from that state at RUN_DT. 3. REPEATS rounds,
@@ -51,7 +53,8 @@ all_steps=$steps
 for nr in $nrs; do
   var=STEPS_$nr
   steps=${!var:-$all_steps}
-  scene=examples/seed_nr$nr.ini
+  var=SCENE_$nr
+  scene=${!var:-examples/seed_nr$nr.ini}
   default_settle=0.5
   case $nr in 0) default_settle=5 ;; 100) default_settle=2 ;; 300) default_settle=1 ;; esac
   var=SETTLE_$nr
@@ -61,7 +64,7 @@ for nr in $nrs; do
   if [ -n "${!var:-}" ]; then
     state=${!var}
     [ -f "$state" ] || { echo "engine_vs_liggghts.sh: $var=$state: no such file" >&2; exit 2; }
-    echo "# N_r = $nr starts from the checkpoint of $state" >&2
+    echo "# N_r = $nr starts from the checkpoint of $state, scene $scene" >&2
   elif [ ! -f "$state" ]; then
     "$bench" settle "$scene" "$state" run.time_step="$settle_dt" fill.settle_time="$settle" >&2
   fi
