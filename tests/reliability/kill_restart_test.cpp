@@ -57,25 +57,42 @@ TEST(KillRestart, KilledRunsReopenAndRestartToTheUninterruptedState) {
   }
   const io::Frame ref_last = ref.read_frame(ref.num_frames() - 1);
 
-  // Kill moments spread over the run's wall time (filling included), in a
-  // random order of fractions so each run of the test tries new moments.
+  // Kill moments: four spread over the run's wall time (filling included), with
+  // a random jitter so each run of the test tries new moments. On a loaded
+  // machine a run's wall time varies several-fold, and all four may land in the
+  // filling (no checkpoint yet) or after the end: then the next kills bisect
+  // between the latest too early and the earliest too late until one lands
+  // after a checkpoint.
   std::mt19937 rng(std::random_device{}());
   std::uniform_real_distribution<double> jitter(-0.08, 0.08);
-  int restarted = 0, attempt = 0;
-  // On a loaded machine a run may be slower than the reference and every kill
-  // land in the filling: up to four more kills late in the run then.
-  const std::vector<double> fractions = {0.25, 0.5, 0.7, 0.9, 0.93, 0.95, 0.96, 0.97};
-  for (std::size_t k = 0; k < fractions.size() && (k < 4 || restarted == 0); ++k) {
-    const double f = std::clamp(fractions[k] + (k < 4 ? jitter(rng) : 0.0), 0.05, 0.97);
-    const std::string path = dir.file("killed_" + std::to_string(attempt++) + ".h5");
+  int restarted = 0;
+  const double full_ms = full.seconds * 1000.0;
+  const double fractions[] = {0.25, 0.5, 0.7, 0.9};
+  double too_early = 0, too_late = INFINITY;  // ms
+  for (int attempt = 0; attempt < 12 && (attempt < 4 || restarted == 0); ++attempt) {
+    double ms = 0;
+    if (attempt < 4) {
+      ms = std::clamp(fractions[attempt] + jitter(rng), 0.05, 0.97) * full_ms;
+    } else if (std::isfinite(too_late)) {
+      ms = 0.5 * (too_early + too_late);
+    } else {
+      ms = too_early + 0.5 * full_ms;  // every kill so far too early: a slower machine
+    }
+    const std::string path = dir.file("killed_" + std::to_string(attempt) + ".h5");
     ProgramOptions kill;
-    kill.kill_after = std::chrono::milliseconds(static_cast<long>(f * full.seconds * 1000.0));
+    kill.kill_after = std::chrono::milliseconds(static_cast<long>(ms));
     const ProgramResult killed = run_program(run_args(path), kill);
     SCOPED_TRACE("killed after " + std::to_string(kill.kill_after.count()) + " ms of " +
                  std::to_string(full.seconds) + " s");
-    if (killed.exit_code == 0) continue;  // finished before the kill (machine was fast)
+    if (killed.exit_code == 0) {  // finished before the kill (machine was fast)
+      too_late = std::min(too_late, ms);
+      continue;
+    }
     ASSERT_EQ(killed.signal, SIGKILL) << killed.output;
-    if (!std::filesystem::exists(path)) continue;  // killed before the file was created
+    if (!std::filesystem::exists(path)) {  // killed before the file was created
+      too_early = std::max(too_early, ms);
+      continue;
+    }
     const std::vector<std::string> restart_args{"run", "--restart", path, "--threads", "1", "--quiet"};
     try {
       const io::H5mdReader probe(path);
@@ -85,6 +102,7 @@ TEST(KillRestart, KilledRunsReopenAndRestartToTheUninterruptedState) {
       const ProgramResult cont = run_program(restart_args);
       EXPECT_NE(cont.exit_code, 0) << cont.output;
       EXPECT_NE(cont.output.find(path), std::string::npos) << cont.output;
+      too_early = std::max(too_early, ms);
       continue;
     }
 
@@ -106,6 +124,7 @@ TEST(KillRestart, KilledRunsReopenAndRestartToTheUninterruptedState) {
       // Killed while filling: nothing to continue from, and it must say so.
       EXPECT_NE(cont.exit_code, 0) << cont.output;
       EXPECT_NE(cont.output.find(path), std::string::npos) << cont.output;
+      too_early = std::max(too_early, ms);
       continue;
     }
     ASSERT_EQ(cont.exit_code, 0) << command_text(restart_args) << "\n" << cont.output;
@@ -115,8 +134,7 @@ TEST(KillRestart, KilledRunsReopenAndRestartToTheUninterruptedState) {
     EXPECT_TRUE(same_state(reader.read_frame(reader.num_frames() - 1), ref_last));
     ++restarted;
   }
-  // On a loaded machine the kills may all land in the filling; one restart
-  // from a checkpoint is the least this test must have seen.
+  // One restart from a checkpoint is the least this test must have seen.
   EXPECT_GE(restarted, 1);
 }
 
