@@ -318,8 +318,10 @@ std::vector<Block> window_sensitivity(const std::vector<Point>& pts, const std::
     z = bar > 0 ? (later.mean - whole.mean) / bar : NAN;
     return std::isfinite(z) ? fmt(z, 2) + " σ" : std::string("–");
   };
-  std::string moved;
+  std::string moved, relaxing;
   for (const auto& p : pts) {
+    if (p.late_at_limit)
+      relaxing += std::string(relaxing.empty() ? "" : ", ") + x_name + " = " + p.r->c->value_text;
     const double window_from = number_at(p.r->summary, {"window", "from_time"});
     const bool later = p.late_from > window_from;
     const io::Json* st = p.r->summary.find("stationarity");
@@ -356,10 +358,20 @@ std::vector<Block> window_sensitivity(const std::vector<Point>& pts, const std::
                      : "**The window's start matters:** the later window moves the reading beyond "
                        "its error bars at " +
                            moved +
-                           ". There the averaging window still holds part of the transient; the "
-                           "later reading is the closer to the steady value.",
+                           ". There the averaging window likely still holds part of the transient, which "
+                           "MSER-5 cuts off.",
                  {},
                  {}});
+  if (!relaxing.empty()) {
+    out.push_back(
+        {Block::kParagraph,
+         "At " + relaxing +
+             " MSER-5 found no stationary tail (its cut is at the limit, half the window): some "
+             "averaged quantity still relaxes over the whole window, so neither reading is a steady "
+             "value for it.",
+         {},
+         {}});
+  }
   return out;
 }
 

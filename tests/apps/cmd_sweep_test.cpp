@@ -234,6 +234,16 @@ TEST(Sweep, Fig2IsAlsoReadFromEachCasesMserStart) {
                                                                                << ratio.str();
   EXPECT_NE(md.find("solid flux is also shown averaged from where each case's quantities stop relaxing"),
             std::string::npos);
+  // A flow accelerating from rest has no stationary tail: MSER-5 cuts at its limit, and the report says so.
+  for (const auto& c : {kCase0, case10}) {
+    EXPECT_TRUE(summary_of(dir / "out" / c)
+                    .find("stationarity")
+                    ->find("flow_rate_bulk")
+                    ->find("mser_at_limit")
+                    ->as_bool())
+        << c;
+  }
+  EXPECT_NE(md.find("At N_r = 0, N_r = 10 MSER-5 found no stationary tail"), std::string::npos);
 }
 
 TEST_F(TinySweep, ProducesTheReportWithAllSections) {
