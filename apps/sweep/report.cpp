@@ -227,8 +227,10 @@ struct Point {
       fallen;
   // The later window the analysis suggests (MSER-5: stationarity.suggested_from
   // to the window's end); NaN without a suggestion or an instants.csv (an older
-  // analysis). late_at_limit: MSER cut at its limit, no stationary tail found.
+  // analysis). late_set_by: the quantity whose MSER cut is latest; late_at_limit:
+  // that cut is at its limit, no stationary tail found.
   double late_from = NAN;
+  std::string late_set_by = "–";
   bool late_at_limit = false;
   Estimate late_q, late_ratio;
 };
@@ -248,7 +250,8 @@ void add_late_window(const CaseResult& r, Point& p) {
   p.late_q = {e.mean, e.std_error};
   const io::Json* st = r.summary.find("stationarity");
   const io::Json* by = st->find("suggested_from_set_by");
-  const io::Json* key = by && by->is_string() ? st->find(by->as_string()) : nullptr;
+  if (by && by->is_string()) p.late_set_by = by->as_string();
+  const io::Json* key = st->find(p.late_set_by);
   const io::Json* limit = key ? key->find("mser_at_limit") : nullptr;
   p.late_at_limit = limit && limit->is_bool() && limit->as_bool();
 }
@@ -324,15 +327,12 @@ std::vector<Block> window_sensitivity(const std::vector<Point>& pts, const std::
       relaxing += std::string(relaxing.empty() ? "" : ", ") + x_name + " = " + p.r->c->value_text;
     const double window_from = number_at(p.r->summary, {"window", "from_time"});
     const bool later = p.late_from > window_from;
-    const io::Json* st = p.r->summary.find("stationarity");
-    const io::Json* by = st ? st->find("suggested_from_set_by") : nullptr;
     double z_q = NAN, z_ratio = NAN;
     const std::string q_change = later ? change(p.q, p.late_q, z_q) : "same window";
     const std::string ratio_change = later && p.ratio.err > 0 ? change(p.ratio, p.late_ratio, z_ratio) : "–";
     t.rows.push_back({p.r->c->value_text, fmt(window_from, 4), fmt(p.late_from, 4),
-                      (by && by->is_string() ? by->as_string() : "–") +
-                          (p.late_at_limit ? " (at the limit: still relaxing)" : ""),
-                      fmt(p.q), fmt(p.late_q), q_change, fmt(p.ratio), fmt(p.late_ratio), ratio_change});
+                      p.late_set_by + (p.late_at_limit ? " (at the limit: still relaxing)" : ""), fmt(p.q),
+                      fmt(p.late_q), q_change, fmt(p.ratio), fmt(p.late_ratio), ratio_change});
     const double z = p.ratio.err > 0 ? z_ratio : z_q;  // the base case's ratio is 1 by definition
     if (std::abs(z) > 1) {
       moved += std::string(moved.empty() ? "" : "; ") + x_name + " = " + p.r->c->value_text +
