@@ -204,9 +204,11 @@ std::string fmt(double x, int digits = 3) {
   return s.str();
 }
 
+// "†": the error bar is a lower bound (no block-averaging plateau; see no_plateau_paragraph).
 std::string fmt(const Estimate& e, int digits = 3) {
   if (!std::isfinite(e.mean)) return "–";
-  return fmt(e.mean, digits) + (std::isfinite(e.err) ? " ± " + fmt(e.err, 2) : "");
+  return fmt(e.mean, digits) +
+         (std::isfinite(e.err) ? " ± " + fmt(e.err, 2) + (e.no_plateau ? " †" : "") : "");
 }
 
 // "first → second (z)" of a summary's stationarity entry, "–" without one.
@@ -247,7 +249,8 @@ void add_late_window(const CaseResult& r, Point& p) {
   if (first >= table.time.size() || !table.has("flow_rate_bulk")) return;
   const analysis::BlockEstimate e = table.estimate("flow_rate_bulk", first, table.time.size());
   p.late_from = from;
-  p.late_q = {e.mean, e.std_error};
+  p.late_q = {e.mean, e.std_error, !e.plateau, e.tau_int * table.mean_interval(),
+              static_cast<double>(e.n) / (1 + 2 * e.tau_int)};
   const io::Json* st = r.summary.find("stationarity");
   const io::Json* by = st->find("suggested_from_set_by");
   if (by && by->is_string()) p.late_set_by = by->as_string();
@@ -287,7 +290,7 @@ std::vector<Point> points_of(const std::vector<CaseResult>& results, std::option
         const double err =
             k == *base ? 0.0
                        : std::abs(value) * std::hypot(or_zero(qk.err) / qk.mean, or_zero(q0.err) / q0.mean);
-        pts[k].*ratio = {value, err};
+        pts[k].*ratio = {value, err, k != *base && (qk.no_plateau || q0.no_plateau)};
       }
     }
   }
@@ -373,6 +376,43 @@ std::vector<Block> window_sensitivity(const std::vector<Point>& pts, const std::
          {}});
   }
   return out;
+}
+
+// The estimates marked † (no block-averaging plateau), named per case with
+// their correlation time and independent samples; empty when none is.
+std::string no_plateau_paragraph(const std::vector<Point>& pts, const std::string& x_name) {
+  static const std::pair<Estimate Point::*, const char*> kNamed[] = {
+      {&Point::q, "⟨Q_p⟩"},
+      {&Point::layer_q, "layer-as-solid flux"},
+      {&Point::thickness, "thickness"},
+      {&Point::n_pp, "⟨n_pp⟩"},
+      {&Point::n_pl, "⟨n_pl⟩"},
+      {&Point::n_ll, "⟨n_ll⟩"},
+      {&Point::coverage, "mean coverage"},
+      {&Point::coated, "fully coated fraction"},
+      {&Point::free_lubricant, "free lubricant"},
+      {&Point::fallen, "fallen lubricant"},
+      {&Point::late_q, "⟨Q_p⟩ from the MSER-5 start"}};
+  std::string cases;
+  for (const auto& p : pts) {
+    std::string named;
+    for (const auto& [field, name] : kNamed) {
+      const Estimate& e = p.*field;
+      if (!e.no_plateau || !std::isfinite(e.err)) continue;
+      named += std::string(named.empty() ? "" : ", ") + name + " (τ_int ≥ " + fmt(e.tau_int, 3) + " τ, ≤ " +
+               fmt(std::round(e.independent), 4) + " independent samples)";
+    }
+    if (!named.empty())
+      cases += std::string(cases.empty() ? "" : "; ") + x_name + " = " + p.r->c->value_text + ": " + named;
+  }
+  if (cases.empty()) return "";
+  return "**† Error bars that are lower bounds:** for these means block averaging found no plateau: the "
+         "standard error still rose with the block size at the largest block with at least 4 blocks "
+         "in the window, so the error shown (the largest so far) understates the true one "
+         "(docs/analysis.md \"Means and error bars\"). The correlation time τ_int read from it is a lower "
+         "bound too, and the window's independent samples, its length over 2 τ_int, an upper bound. A ratio "
+         "carries the mark of either flux. " +
+         cases + ". Only a longer window gives a plateau.";
 }
 
 // ---- snapshots ---------------------------------------------------------------------
@@ -621,6 +661,7 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
         "\"width × thickness\" reading, L_y ∫ v_x dz from the layer bottom to the free surface against the "
         "same for the base case: it counts the layer as solid, so it grows when the layer dilates at the "
         "same velocities (\"–\": not in every instant of the case's analysis).");
+    if (const std::string lower = no_plateau_paragraph(pts, x_name); !lower.empty()) para(lower);
     std::string drifting;
     for (const auto& r : results) {
       for (const char* key : {"flow_rate_bulk", "n_pl"}) {

@@ -12,6 +12,12 @@ namespace powderflow::apps::sweep {
 
 struct Estimate {
   double mean = NAN, err = NAN;
+  // Block averaging found no plateau: err is the largest standard error over
+  // block sizes with >= 4 blocks and may still rise with the block size, so it
+  // is a lower bound (analysis/averaging/block_average.h).
+  bool no_plateau = false;
+  double tau_int = NAN;      // integrated autocorrelation time, in the summary's time unit
+  double independent = NAN;  // samples / (1 + 2 tau_int in samples): independent samples in the window
 };
 
 inline double number_at(const io::Json& j, std::initializer_list<const char*> path) {
@@ -30,7 +36,12 @@ inline Estimate estimate(const io::Json& summary, std::initializer_list<const ch
     v = v->find(key);
     if (!v) return {};
   }
-  return {number_at(*v, {"mean"}), number_at(*v, {"std_error"})};
+  Estimate e{number_at(*v, {"mean"}), number_at(*v, {"std_error"})};
+  const io::Json* plateau = v->find("plateau");
+  e.no_plateau = plateau && plateau->is_bool() && !plateau->as_bool();
+  e.tau_int = number_at(*v, {"tau_int"});
+  e.independent = number_at(*v, {"n"}) / (1 + 2 * number_at(*v, {"tau_int_samples"}));
+  return e;
 }
 
 }  // namespace powderflow::apps::sweep

@@ -246,6 +246,53 @@ TEST(Sweep, Fig2IsAlsoReadFromEachCasesMserStart) {
   EXPECT_NE(md.find("At N_r = 0, N_r = 10 MSER-5 found no stationary tail"), std::string::npos);
 }
 
+// An error bar without a block-averaging plateau is a lower bound: the report
+// marks it (†) and names it with its correlation time, exactly where the
+// case's summary says plateau = false. Flipping the flag in one summary and
+// rewriting the report (the sweep skips finished cases) flips the mark.
+TEST(Sweep, MarksErrorBarsWithoutABlockPlateau) {
+  const auto dir = scratch("no_plateau");
+  const std::string args =
+      kScene + " --vary lubricant.number_ratio=0,10 --out " + (dir / "out").string() +
+      " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.0005"
+      " --set run.flush_every=10";
+  ASSERT_EQ(sweep(args, dir / "log.txt"), 0) << read_text(dir / "log.txt");
+  const fs::path summary_path = dir / "out" / kCase0 / "analysis" / "summary.json";
+  // The base case's row of the results table: its ⟨Q_p⟩ cell, and the paragraph on lower bounds.
+  const auto check = [&](bool plateau, const io::Json& summary) {
+    const std::string md = read_text(dir / "out" / "report.md");
+    const auto table = md.find("| ⟨Q_p⟩ (d_p³/τ) | ⟨Q_p⟩ halves (z) |");
+    ASSERT_NE(table, std::string::npos);
+    const auto row_at = md.find("\n| 0 | ", table);
+    ASSERT_NE(row_at, std::string::npos);
+    const std::string row = md.substr(row_at + 1, md.find('\n', row_at + 1) - row_at - 1);
+    std::ostringstream q;
+    q << std::setprecision(3) << at(summary, {"flow", "flow_rate_bulk", "mean"}) << " ± ";
+    const auto cell = row.find(" | " + q.str());
+    ASSERT_NE(cell, std::string::npos) << row << "\n" << q.str();
+    const std::string text = row.substr(cell + 3, row.find(" | ", cell + 3) - cell - 3);
+    EXPECT_EQ(text.find("†") == std::string::npos, plateau) << text;
+    std::ostringstream named;
+    const double tau = at(summary, {"flow", "flow_rate_bulk", "tau_int"});
+    const double independent = at(summary, {"flow", "flow_rate_bulk", "n"}) /
+                               (1 + 2 * at(summary, {"flow", "flow_rate_bulk", "tau_int_samples"}));
+    named << "N_r = 0: ⟨Q_p⟩ (τ_int ≥ " << std::setprecision(3) << tau << " τ, ≤ " << std::setprecision(4)
+          << std::round(independent) << " independent samples)";
+    EXPECT_EQ(md.find(named.str()) == std::string::npos, plateau) << named.str();
+    if (!plateau) {
+      EXPECT_NE(md.find("**† Error bars that are lower bounds:**"), std::string::npos);
+    }
+  };
+  io::Json summary = summary_of(dir / "out" / kCase0);
+  const bool plateau = summary.find("flow")->find("flow_rate_bulk")->find("plateau")->as_bool();
+  check(plateau, summary);
+  summary["flow"]["flow_rate_bulk"]["plateau"] = !plateau;
+  std::ofstream(summary_path) << summary.dump();
+  ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
+  EXPECT_NE(read_text(dir / "log2.txt").find("skipped (finished"), std::string::npos);
+  check(!plateau, summary);
+}
+
 TEST_F(TinySweep, ProducesTheReportWithAllSections) {
   ASSERT_EQ(status_, 0) << read_text(*dir_ / "log.txt");
   const std::string md = read_text(out() / "report.md");
