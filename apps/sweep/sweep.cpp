@@ -731,7 +731,10 @@ std::string short_number(double x, int digits = 4) {
   return s.str();
 }
 
-std::string with_error(const Estimate& e) { return short_number(e.mean) + " ± " + short_number(e.err, 2); }
+std::string with_error(const Estimate& e) {
+  return short_number(e.mean) + " ± " + short_number(e.err, 2) +
+         (e.no_plateau ? " (no block plateau: the error is a lower bound)" : "");
+}
 
 // "steady from T tau" as recorded in `file` (a trajectory or a carried checkpoint).
 std::string steady_text(const fs::path& file) {
@@ -821,7 +824,9 @@ void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream
         << "–" << short_number(number_at(j, {"window", "to_time"}), 6) << " tau: <Q_p> = " << with_error(q);
     if (k > 0 && std::isfinite(reference.mean) && std::isfinite(q.mean)) {
       const double r = q.mean / reference.mean;
-      out << " = " << with_error({r, r * std::hypot(q.err / q.mean, reference.err / reference.mean)})
+      out << " = "
+          << with_error({r, r * std::hypot(q.err / q.mean, reference.err / reference.mean),
+                         q.no_plateau || reference.no_plateau})
           << " x the first case's";
     }
     const Estimate a = {number_at(j, {"flow", "acceleration_bulk", "slope"}),

@@ -291,6 +291,18 @@ TEST(Sweep, MarksErrorBarsWithoutABlockPlateau) {
   ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
   EXPECT_NE(read_text(dir / "log2.txt").find("skipped (finished"), std::string::npos);
   check(!plateau, summary);
+  // --status says it too, on the case's line.
+  ASSERT_EQ(sweep("--status " + (dir / "out").string(), dir / "status.txt"), 0)
+      << read_text(dir / "status.txt");
+  const std::string status = read_text(dir / "status.txt");
+  const auto line = status.find("  " + kCase0 + ": ");
+  ASSERT_NE(line, std::string::npos) << status;
+  const auto q_line = status.find("<Q_p> = ", line);
+  ASSERT_NE(q_line, std::string::npos) << status;
+  EXPECT_EQ(status.substr(q_line, status.find('\n', q_line) - q_line).find("the error is a lower bound") ==
+                std::string::npos,
+            !plateau)
+      << status;
 }
 
 TEST_F(TinySweep, ProducesTheReportWithAllSections) {
