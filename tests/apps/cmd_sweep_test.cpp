@@ -190,16 +190,21 @@ double mean_from(const fs::path& instants, const std::string& column, double fro
   return n ? sum / n : NAN;
 }
 
+// Two short cases (N_r = 0, 10) with a frame every 0.0005 tau: 40 instants in
+// the window (the last half), enough for the block averages and MSER-5.
+std::string two_dense_cases(const fs::path& out) {
+  return kScene + " --vary lubricant.number_ratio=0,10 --out " + out.string() +
+         " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.0005"
+         " --set run.flush_every=10";
+}
+
 // Fig. 2 is also read from each case's MSER-5 start (stationarity.suggested_from):
 // the flows accelerate from rest over the whole window, so the later window
 // starts past the window's start, and the report's ratio from there is the
 // two cases' ⟨Q_p⟩ over their own later windows.
 TEST(Sweep, Fig2IsAlsoReadFromEachCasesMserStart) {
   const auto dir = scratch("late_window");
-  const std::string args =
-      kScene + " --vary lubricant.number_ratio=0,10 --out " + (dir / "out").string() +
-      " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.0005"
-      " --set run.flush_every=10";
+  const std::string args = two_dense_cases(dir / "out");
   ASSERT_EQ(sweep(args, dir / "log.txt"), 0) << read_text(dir / "log.txt");
   const std::string md = read_text(dir / "out" / "report.md");
   const auto table = md.find("| MSER-5 start (τ) |");
@@ -252,10 +257,7 @@ TEST(Sweep, Fig2IsAlsoReadFromEachCasesMserStart) {
 // rewriting the report (the sweep skips finished cases) flips the mark.
 TEST(Sweep, MarksErrorBarsWithoutABlockPlateau) {
   const auto dir = scratch("no_plateau");
-  const std::string args =
-      kScene + " --vary lubricant.number_ratio=0,10 --out " + (dir / "out").string() +
-      " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.0005"
-      " --set run.flush_every=10";
+  const std::string args = two_dense_cases(dir / "out");
   ASSERT_EQ(sweep(args, dir / "log.txt"), 0) << read_text(dir / "log.txt");
   const fs::path summary_path = dir / "out" / kCase0 / "analysis" / "summary.json";
   // The base case's row of the results table: its ⟨Q_p⟩ cell, and the paragraph on lower bounds.
