@@ -408,11 +408,11 @@ std::string no_plateau_paragraph(const std::vector<Point>& pts, const std::strin
   if (cases.empty()) return "";
   return "**† Error bars that are lower bounds:** a † marks a mean, in any table of this report, whose "
          "block average found no plateau: the standard error still rose with the block size at the largest "
-         "block with at least 4 blocks "
-         "in the window, so the error shown (the largest so far) understates the true one "
+         "block size that leaves at least 4 blocks in the window, so the error shown (the largest so far) "
+         "understates the true one "
          "(docs/analysis.md \"Means and error bars\"). The correlation time τ_int read from it is a lower "
          "bound too, and the window's independent samples, its length over 2 τ_int, an upper bound. A ratio "
-         "carries the mark of either flux. Among the table's means and the coverage statistics: " +
+         "carries the mark of either flux. Those of the results, coverage and window-start tables: " +
          cases + ". Only a longer window gives a plateau.";
 }
 
