@@ -423,11 +423,15 @@ void Engine::pair_pass(double &worst) {
       if (r2 >= rs * rs || (cut_x && std::abs(dx_raw) > 0.5 * lx)) {
         // Zero force slots: the gather adds every listed pair without a branch.
         // (Measured: storing every pair to a lane and advancing only on contact,
-        // branch-free, is 15-20 % slower than this branch.)
-        touching[q] = 0;
-        sx[q] = sy[q] = sz[q] = 0.0;
-        ffx[q] = ffy[q] = ffz[q] = fcx[q] = fcy[q] = fcz[q] = 0.0;
-        if constexpr (kRolling) frx[q] = fry[q] = frz[q] = 0.0;
+        // branch-free, is 15-20 % slower than this branch.) A pair that stays
+        // apart already holds zeros: only a pair that was touching (or a new
+        // list's slot, marked touching by compute_forces) is cleared.
+        if (touching[q]) {
+          touching[q] = 0;
+          sx[q] = sy[q] = sz[q] = 0.0;
+          ffx[q] = ffy[q] = ffz[q] = fcx[q] = fcy[q] = fcz[q] = 0.0;
+          if constexpr (kRolling) frx[q] = fry[q] = frz[q] = 0.0;
+        }
         continue;
       }
       lanes.dx[m] = dx;
@@ -553,7 +557,10 @@ void Engine::compute_forces(bool second_half_kick) {
   const PairLaw &any = laws_[0][0];  // the models are scene-wide: dispatch once per pass
   const std::size_t np = list_.num_pairs();
   // No-ops while the list stands: the arrays are reallocated only at rebuilds.
-  touching_.resize(np);
+  // A new list (rebuild() frees touching_) starts with every pair marked
+  // touching, so the pair pass writes each slot once, carried springs and stale
+  // rolling slots included.
+  if (touching_.size() != np) touching_.assign(np, 1);
   for (auto *v : {&pfx_, &pfy_, &pfz_, &pcx_, &pcy_, &pcz_}) v->resize(np);
   if (rolling_) {
     for (auto *v : {&prx_, &pry_, &prz_}) v->resize(np);

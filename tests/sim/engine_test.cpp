@@ -365,6 +365,39 @@ TEST(EngineVerification, RebuildTimingDoesNotChangeTheTrajectory) {
   expect_same_state(a.frame(), b.frame());
 }
 
+// A pair that separates clears its spring and force slots once (the pair pass
+// skips pairs that stay apart), and a new list writes every slot once: a
+// frictional, rolling-resisted gas with many collisions and re-collisions
+// takes the same bits with the list rebuilt at every step (every separation
+// then meets a new list) as with rebuilds when due.
+TEST(EngineVerification, SeparatingPairsLeaveNoSpringOrTorqueBehind) {
+  omp_set_num_threads(1);
+  io::Scene s = elastic_scene(1e-4);
+  for (auto& row : s.pair) {
+    for (auto& m : row) m = io::PairMaterial{0.5, 0.6, 0.0, 0.2};
+  }
+  io::Frame dense = gas(64, 7);
+  dense.box.hi = {6, 6, 6};
+  for (std::size_t k = 0; k < dense.particles.size(); ++k) {
+    auto& a = dense.particles;
+    a.x[k] = 1.5 * static_cast<double>(k % 4) + 0.75;
+    a.y[k] = 1.5 * static_cast<double>((k / 4) % 4) + 0.75;
+    a.z[k] = 1.5 * static_cast<double>(k / 16) + 0.75;
+    for (double* v : {&a.vx[k], &a.vy[k], &a.vz[k]}) *v *= 4.0;
+  }
+  Engine a(s, dense), b(s, dense);
+  std::size_t most_contacts = 0;
+  for (int k = 0; k < 6000; ++k) {
+    a.step();
+    b.request_rebuild();
+    b.step();
+    most_contacts = std::max(most_contacts, a.num_contacts());
+  }
+  EXPECT_GT(most_contacts, 3u) << "the gas must collide";
+  EXPECT_LT(a.num_rebuilds(), 1000u);
+  expect_same_state(a.frame(), b.frame());
+}
+
 // The rebuild test sees relative motion only (sim/neighbor_list.h): a gas
 // drifting at 20x its thermal speed rebuilds about as often as without the
 // drift, where a lab-frame test would rebuild far more often, and misses no
