@@ -591,6 +591,7 @@ void Engine::compute_forces(bool second_half_kick) {
   double *__restrict wsx = wall_shear_.sx.data(), *__restrict wsy = wall_shear_.sy.data(),
                      *__restrict wsz = wall_shear_.sz.data();
   const bool backing = backing_wall_, sides = side_walls_;
+  static constexpr double kSigns[2] = {1.0, -1.0};  // first of its pair, second
   double worst = 0.0;
   // One parallel region for the pair pass and the gather (one fork/join per
   // force evaluation); the implicit barrier of the pair loop separates them.
@@ -618,7 +619,10 @@ void Engine::compute_forces(bool second_half_kick) {
       double tx = 0.0, ty = 0.0, tz = 0.0;
       for (std::uint32_t e = inc_off[k]; e < inc_off[k + 1]; ++e) {
         const std::uint32_t code = inc[e], q = code >> 1;
-        const double sign = (code & 1u) ? -1.0 : 1.0;  // x + (-1 y) is x - y exactly
+        // x + (-1 y) is x - y exactly. A load, not a select: GCC makes the
+        // select a branch, which mispredicts where a particle's partners turn
+        // from lower to higher rank.
+        const double sign = kSigns[code & 1u];
         fx += sign * ffx[q];
         fy += sign * ffy[q];
         fz += sign * ffz[q];
