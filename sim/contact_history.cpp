@@ -9,16 +9,38 @@
 namespace powderflow::sim {
 namespace {
 
-struct IdPair {
-  std::int64_t a, b;
-  bool operator==(const IdPair&) const = default;
-};
-struct IdPairHash {
-  std::size_t operator()(const IdPair& k) const {
-    const auto h = static_cast<std::uint64_t>(k.a) * 0x9E3779B97F4A7C15ull ^
-                   (static_cast<std::uint64_t>(k.b) + 0x632BE59BD9B4E019ull);
-    return static_cast<std::size_t>(h ^ (h >> 29));
+// Storage index of a particle id. Ids are dense in every frame powderflow
+// writes or reads (0..N-1, LIGGGHTS 1..N): an array then, a hash map otherwise.
+class IdIndex {
+ public:
+  explicit IdIndex(const std::vector<std::int64_t>& ids) {
+    if (ids.empty()) return;
+    const auto [lo, hi] = std::minmax_element(ids.begin(), ids.end());
+    lo_ = *lo;
+    const auto span = static_cast<std::uint64_t>(*hi - *lo);
+    if (span < 4 * static_cast<std::uint64_t>(ids.size()) + 64) {
+      dense_.assign(span + 1, -1);
+      for (std::size_t i = 0; i < ids.size(); ++i)
+        dense_[static_cast<std::size_t>(ids[i] - lo_)] = static_cast<std::int64_t>(i);
+    } else {
+      sparse_.reserve(ids.size());
+      for (std::size_t i = 0; i < ids.size(); ++i) sparse_[ids[i]] = static_cast<std::int64_t>(i);
+    }
   }
+  // -1 for an id not present.
+  std::int64_t find(std::int64_t id) const {
+    if (!dense_.empty()) {
+      if (id < lo_ || static_cast<std::uint64_t>(id - lo_) >= dense_.size()) return -1;
+      return dense_[static_cast<std::size_t>(id - lo_)];
+    }
+    const auto it = sparse_.find(id);
+    return it == sparse_.end() ? -1 : it->second;
+  }
+
+ private:
+  std::int64_t lo_ = 0;
+  std::vector<std::int64_t> dense_;
+  std::unordered_map<std::int64_t, std::int64_t> sparse_;
 };
 
 void push(io::ContactHistory& h, std::int64_t a, std::int64_t b, double sx, double sy, double sz) {
@@ -48,21 +70,47 @@ io::ContactHistory collect_history(const NeighborList& list, const std::vector<s
 
 PairShear distribute_history(const io::ContactHistory& history, const NeighborList& list,
                              const std::vector<std::int64_t>& ids) {
-  std::unordered_map<IdPair, std::size_t, IdPairHash> where;
-  where.reserve(history.size());
-  for (std::size_t k = 0; k < history.size(); ++k) where[{history.id_i[k], history.id_j[k]}] = k;
   PairShear shear;
   shear.assign_zero(list.num_pairs());
-  if (where.empty()) return shear;
-  for (std::size_t q = 0; q < list.num_pairs(); ++q) {
-    const std::int64_t a = ids[list.first[q]], b = ids[list.second[q]];
-    const bool same_order = a < b;
-    const auto it = where.find(same_order ? IdPair{a, b} : IdPair{b, a});
-    if (it == where.end()) continue;
-    const double sign = same_order ? 1.0 : -1.0;
-    shear.sx[q] = sign * history.sx[it->second];
-    shear.sy[q] = sign * history.sy[it->second];
-    shear.sz[q] = sign * history.sz[it->second];
+  if (history.size() == 0) return shear;
+  const IdIndex index(ids);
+  const std::size_t n = ids.size();
+  // The entries by particle, each under both its ends (CSR by storage index).
+  std::vector<std::uint32_t> start(n + 1, 0);
+  std::vector<std::int64_t> end_i(history.size()), end_j(history.size());
+  for (std::size_t k = 0; k < history.size(); ++k) {
+    end_i[k] = index.find(history.id_i[k]);
+    end_j[k] = index.find(history.id_j[k]);
+    if (end_i[k] < 0 || end_j[k] < 0) continue;  // a wall's entry, or a particle not in the list
+    ++start[static_cast<std::size_t>(end_i[k]) + 1];
+    ++start[static_cast<std::size_t>(end_j[k]) + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<std::uint32_t> entries(start[n]), fill(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < history.size(); ++k) {
+    if (end_i[k] < 0 || end_j[k] < 0) continue;
+    entries[fill[static_cast<std::size_t>(end_i[k])]++] = static_cast<std::uint32_t>(k);
+    entries[fill[static_cast<std::size_t>(end_j[k])]++] = static_cast<std::uint32_t>(k);
+  }
+  // Per owner of the list: mark its partners' pair slots, then match the
+  // owner's entries against the marks. Later entries for the same pair win.
+  constexpr std::uint32_t kUnlisted = ~0u;
+  std::vector<std::uint32_t> slot_of(n, kUnlisted);
+  for (std::size_t f = 0; f < n; ++f) {
+    if (list.offsets[f] == list.offsets[f + 1] || start[f] == start[f + 1]) continue;
+    for (auto q = list.offsets[f]; q < list.offsets[f + 1]; ++q) slot_of[list.second[q]] = q;
+    for (auto e = start[f]; e < start[f + 1]; ++e) {
+      const std::uint32_t k = entries[e];
+      const bool f_is_i = static_cast<std::size_t>(end_i[k]) == f;
+      const auto partner = static_cast<std::size_t>(f_is_i ? end_j[k] : end_i[k]);
+      const std::uint32_t q = slot_of[partner];
+      if (q == kUnlisted) continue;  // not listed under f (under its partner, or no longer in contact)
+      const double sign = f_is_i ? 1.0 : -1.0;  // the entry's spring is seen from id_i
+      shear.sx[q] = sign * history.sx[k];
+      shear.sy[q] = sign * history.sy[k];
+      shear.sz[q] = sign * history.sz[k];
+    }
+    for (auto q = list.offsets[f]; q < list.offsets[f + 1]; ++q) slot_of[list.second[q]] = kUnlisted;
   }
   return shear;
 }
@@ -77,18 +125,16 @@ void collect_wall_history(std::int64_t wall_id, const std::vector<std::int64_t>&
 
 PairShear distribute_wall_history(std::int64_t wall_id, const io::ContactHistory& history,
                                   const std::vector<std::int64_t>& ids) {
-  std::unordered_map<std::int64_t, std::size_t> index;
-  index.reserve(ids.size());
-  for (std::size_t i = 0; i < ids.size(); ++i) index[ids[i]] = i;
+  const IdIndex index(ids);
   PairShear shear;
   shear.assign_zero(ids.size());
   for (std::size_t k = 0; k < history.size(); ++k) {
     if (history.id_i[k] != wall_id) continue;
-    const auto it = index.find(history.id_j[k]);
-    if (it == index.end()) continue;
-    shear.sx[it->second] = history.sx[k];
-    shear.sy[it->second] = history.sy[k];
-    shear.sz[it->second] = history.sz[k];
+    const std::int64_t i = index.find(history.id_j[k]);
+    if (i < 0) continue;
+    shear.sx[i] = history.sx[k];
+    shear.sy[i] = history.sy[k];
+    shear.sz[i] = history.sz[k];
   }
   return shear;
 }
