@@ -14,11 +14,16 @@ namespace {
 
 using test::random_mixture;
 
-TEST(ContactHistory, SurvivesARebuildAndAReorder) {
+// Dense ids (the engine's frames: an array maps them to storage) or sparse
+// ones (the lookup then takes its hash-map path); either way not the indices.
+void expect_history_survives_a_rebuild_and_a_reorder(bool dense_ids) {
   io::Box box;
   box.hi = {5.0, 5.0, 4.0};
   box.periodic = {true, true, false};
   Particles p = random_mixture(40, 800, 0, box, 11);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p.id[k] = dense_ids ? static_cast<std::int64_t>(p.size() - k) + 2 : p.id[k] * 100000;
+  }
   const NeighborList list = build_neighbor_list(p, box, 0.05);
   // A distinct spring per pair, seen from first[q].
   PairShear shear;
@@ -83,6 +88,12 @@ TEST(ContactHistory, SurvivesARebuildAndAReorder) {
   }
   EXPECT_GT(again.size(), history.size() / 2) << "most pairs are still candidates after 0.02 d_p";
   EXPECT_LE(again.size(), history.size());
+}
+
+TEST(ContactHistory, SurvivesARebuildAndAReorder) { expect_history_survives_a_rebuild_and_a_reorder(true); }
+
+TEST(ContactHistory, SurvivesARebuildAndAReorderWithSparseIds) {
+  expect_history_survives_a_rebuild_and_a_reorder(false);
 }
 
 TEST(ContactHistory, WallSpringsRoundTrip) {
