@@ -1,6 +1,7 @@
 #include "apps/sweep/sweep.h"
 
 #include <omp.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <atomic>
@@ -783,6 +784,114 @@ std::string case_state(const Case& c) {
          "; the sweep command continues it); " + steady_text(carried_checkpoint(c));
 }
 
+// One stretch of a case's run as sweep.log records it: its start line
+// ("running", "continuing from … (t = X tau") and, if it was stopped, its
+// "stopped at t = T tau after S s" line.
+struct LoggedRun {
+  std::time_t started = 0;
+  double from_time = 0.0;  // tau of flow at the start; a fresh run starts with the filling
+  bool with_filling = false;
+  std::optional<double> to_time, seconds;
+};
+
+std::optional<std::time_t> parse_utc(const std::string& text) {
+  std::tm tm{};
+  if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
+                  &tm.tm_min, &tm.tm_sec) != 6)
+    return std::nullopt;
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  return timegm(&tm);
+}
+
+// The case's last run in the log (a failure ends it), or none.
+std::optional<LoggedRun> last_logged_run(const fs::path& log, const std::string& name) {
+  std::ifstream in(log);
+  std::optional<LoggedRun> last;
+  const std::string tag = " " + name + ": ";
+  for (std::string line; std::getline(in, line);) {
+    const auto at = line.find(tag);
+    if (at == std::string::npos) continue;
+    const auto started = parse_utc(line.substr(0, at));
+    if (!started) continue;
+    const std::string what = line.substr(at + tag.size());
+    if (what == "running") {
+      last = LoggedRun{*started, 0.0, true, std::nullopt, std::nullopt};
+    } else if (what.rfind("continuing from ", 0) == 0) {
+      double from = 0.0;
+      const auto t = what.find("(t = ");
+      if (t == std::string::npos || std::sscanf(what.c_str() + t, "(t = %lf", &from) != 1) continue;
+      last = LoggedRun{*started, from, false, std::nullopt, std::nullopt};
+    } else if (what.rfind("stopped at t = ", 0) == 0 && last) {
+      double to = 0.0, seconds = 0.0;
+      if (std::sscanf(what.c_str(), "stopped at t = %lf tau after %lf s", &to, &seconds) == 2) {
+        last->to_time = to;
+        last->seconds = seconds;
+      }
+    } else if (what.rfind("failed", 0) == 0) {
+      last.reset();
+    }
+  }
+  return last;
+}
+
+std::string duration_text(double seconds) {
+  if (seconds < 5400.0) return short_number(std::max(1.0, std::round(seconds / 60.0)), 3) + " min";
+  return short_number(seconds / 3600.0, 2) + " h";
+}
+
+// For a case not finished: how much flow is left to the end of its window and,
+// from sweep.log, how long that takes at the pace of its last (or current) run.
+std::optional<std::string> remaining_text(const Plan& plan, const Case& c) {
+  const fs::path traj = c.dir / "run.h5";
+  const TrajectoryInfo run = inspect_trajectory(traj, c.scene);
+  fs::path file = traj;
+  double t_now = run.last_time;
+  if (run.state != TrajectoryState::kContinuable) {
+    if (run.state != TrajectoryState::kMissing || !fs::exists(carried_checkpoint(c))) return std::nullopt;
+    file = carried_checkpoint(c);
+    const TrajectoryInfo carried = inspect_trajectory(file, c.scene);
+    if (carried.state != TrajectoryState::kContinuable) return std::nullopt;
+    t_now = carried.last_time;
+  }
+  const std::optional<double> steady = io::H5mdReader(file.string()).steady_state_time();
+  const double after = c.scene.after_steady;
+  double t_end = c.scene.duration;
+  std::string end = "run.duration";
+  if (steady && after > 0.0 && *steady + after < t_end) {
+    t_end = *steady + after;
+    end = "steady from " + short_number(*steady, 6) + " + run.after_steady " + short_number(after, 6);
+  } else if (!steady && after > 0.0) {
+    end = "run.duration; sooner once steady: the window is run.after_steady " + short_number(after, 6) +
+          " tau from the steady state";
+  }
+  std::string text = "to go: " + short_number(t_end - t_now, 4) +
+                     " tau of flow, to t = " + short_number(t_end, 6) + " tau (" + end + ")";
+  const auto logged = last_logged_run(plan.out / "sweep.log", c.dir.filename().string());
+  if (!logged) return text + "; no run of it in sweep.log to time it by";
+  double tau = NAN, seconds = NAN;
+  std::string which;
+  if (run.state == TrajectoryState::kContinuable && !logged->seconds) {
+    // Running, or killed without a stop line: up to run.h5's last write.
+    struct stat st {};
+    if (stat(traj.c_str(), &st) == 0) {
+      tau = t_now - logged->from_time;
+      seconds = std::difftime(st.st_mtime, logged->started);
+      which = "this run so far";
+    }
+  } else if (run.state != TrajectoryState::kContinuable && logged->seconds) {
+    tau = *logged->to_time - logged->from_time;
+    seconds = *logged->seconds;
+    which = "its last run";
+  }
+  if (!(tau > 0.0 && seconds > 0.0)) return text;
+  const double pace = seconds / tau;
+  return text + "; " + which + " (sweep.log): " + short_number(logged->from_time, 6) + " -> " +
+         short_number(logged->from_time + tau, 6) + " tau in " + short_number(std::round(seconds), 6) + " s" +
+         (logged->with_filling ? " with the filling" : "") + ", " + short_number(pace, 3) +
+         " s per tau: about " + duration_text(pace * (t_end - t_now)) + " more at that pace";
+}
+
 // The case's analysis (or, carried and not finished, its last segment's), or none.
 std::optional<std::pair<io::Json, std::string>> latest_analysis(const Case& c) {
   fs::path summary = c.dir / "analysis" / "summary.json";
@@ -815,6 +924,11 @@ void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream
     }
     if (state.rfind("finished", 0) == 0) ++finished;
     out << "  " << c.dir.filename().string() << ": " << state << "\n";
+    try {
+      if (const auto to_go = remaining_text(plan, c)) out << "      " << *to_go << "\n";
+    } catch (const std::exception&) {
+      // Unreadable files: the state line above already says what is wrong.
+    }
     const auto analysis = latest_analysis(c);
     if (!analysis) continue;
     const io::Json& j = analysis->first;

@@ -554,6 +554,10 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   ASSERT_GE(pid, 0);
   // Signal once the steady window has frames (so the parked segment carries an analysis).
   const bool running = wait_for_frames(out / kCase0 / "run.h5", 5, [] { return true; });
+  // While it runs, --status times the run from its start line to run.h5's last write
+  // (the log's clock has whole seconds: give it two).
+  std::this_thread::sleep_for(std::chrono::milliseconds(2100));
+  ASSERT_EQ(sweep("--status " + out.string(), dir / "status0.txt"), 0) << read_text(dir / "status0.txt");
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -593,6 +597,32 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   EXPECT_NE(parked.find("last segment segment-000000000000 over"), std::string::npos) << parked;
   EXPECT_NE(parked.find("case_lubricant.number_ratio=10: not started"), std::string::npos) << parked;
   EXPECT_NE(parked.find("0 of 2 cases finished; no report yet"), std::string::npos) << parked;
+  // What is left, timed by the stopped run's log line: T tau of flow (with the filling) in S s.
+  const std::string running_status = read_text(dir / "status0.txt");
+  EXPECT_NE(running_status.find("      to go: "), std::string::npos) << running_status;
+  EXPECT_NE(running_status.find("this run so far (sweep.log): 0 -> "), std::string::npos) << running_status;
+  double t_logged = 0.0, seconds = -1.0;
+  ASSERT_EQ(std::sscanf(log.c_str() + log.find(kCase0 + ": stopped at t = ") + kCase0.size(),
+                        ": stopped at t = %lf tau after %lf s", &t_logged, &seconds),
+            2)
+      << log;
+  EXPECT_EQ(t_logged, t_stop);
+  const auto text = [](double x, int digits) {
+    std::ostringstream t;
+    t.precision(digits);
+    t << x;
+    return t.str();
+  };
+  const std::string to_go =
+      "      to go: " + text(1000 - t_stop, 4) + " tau of flow, to t = 1000 tau (run.duration)";
+  EXPECT_NE(parked.find(to_go), std::string::npos) << parked;
+  EXPECT_GE(seconds, 2.0);
+  EXPECT_NE(parked.find("its last run (sweep.log): 0 -> " + text(t_stop, 6) + " tau in " + text(seconds, 6) +
+                        " s with the filling, " + text(seconds / t_stop, 3) + " s per tau: about "),
+            std::string::npos)
+      << parked;
+  EXPECT_EQ(parked.find("case_lubricant.number_ratio=10: not started\n      to go"), std::string::npos)
+      << parked;
 
   // Continued to a window that ends after the stop, against the case run at once.
   std::ostringstream window;
@@ -614,6 +644,7 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
       << finished;
   EXPECT_NE(finished.find("x the first case's"), std::string::npos) << finished;
   EXPECT_NE(finished.find("2 of 2 cases finished; report: "), std::string::npos) << finished;
+  EXPECT_EQ(finished.find("to go:"), std::string::npos) << finished;
   const io::Json continued = summary_of(out / kCase0), once = summary_of(dir / "once" / kCase0);
   EXPECT_NEAR(at(continued, {"window", "to_time"}), at(once, {"window", "to_time"}), 1e-12);
   for (const char* section : {"flow", "contacts", "kinetic_energy", "coverage"}) {
