@@ -784,6 +784,13 @@ std::string case_state(const Case& c) {
          "; the sweep command continues it); " + steady_text(carried_checkpoint(c));
 }
 
+// Where a case's run ends: its window (the recorded steady state +
+// run.after_steady) or run.duration, whichever comes first.
+double run_end(const io::Scene& scene, std::optional<double> steady) {
+  if (steady && scene.after_steady > 0.0) return std::min(scene.duration, *steady + scene.after_steady);
+  return scene.duration;
+}
+
 // One stretch of a case's run as sweep.log records it: its start line
 // ("running", "continuing from … (t = X tau") and, if it was stopped, its
 // "stopped at t = T tau after S s" line.
@@ -855,11 +862,9 @@ std::optional<std::string> remaining_text(const Plan& plan, const Case& c) {
     t_now = carried.last_time;
   }
   const std::optional<double> steady = io::H5mdReader(file.string()).steady_state_time();
-  const double after = c.scene.after_steady;
-  double t_end = c.scene.duration;
+  const double after = c.scene.after_steady, t_end = run_end(c.scene, steady);
   std::string end = "run.duration";
-  if (steady && after > 0.0 && *steady + after < t_end) {
-    t_end = *steady + after;
+  if (t_end < c.scene.duration) {
     end = "steady from " + short_number(*steady, 6) + " + run.after_steady " + short_number(after, 6);
   } else if (!steady && after > 0.0) {
     end = "run.duration; sooner once steady: the window is run.after_steady " + short_number(after, 6) +
@@ -1133,13 +1138,16 @@ std::vector<CaseResult> interim_results(const std::vector<Case>& cases, const fs
     r.analysis_dir = final_dir;
     r.summary = io::Json::parse(read_text(final_dir / "summary.json"), (final_dir / "summary.json").string());
     const double t_segments = number_at(r.summary, {"window", "to_time"});
-    r.interim = "carried to " + short_number(t_segments, 5) + " τ, " + std::to_string(segments.size()) +
-                (segments.size() == 1 ? " segment" : " segments");
+    const std::string segments_text =
+        ", " + std::to_string(segments.size()) + (segments.size() == 1 ? " segment" : " segments");
+    r.interim = "carried to " + short_number(t_segments, 5) + " τ" + segments_text;
     // Segments are analysed only once the engine has recorded the steady state.
     r.steady = true;
     if (fs::exists(carried_checkpoint(c))) {
       const io::H5mdReader checkpoint(carried_checkpoint(c).string());
       r.steady = checkpoint.steady_state_time().has_value();
+      r.interim = "carried to " + short_number(t_segments, 5) + " τ of its run's " +
+                  short_number(run_end(c.scene, checkpoint.steady_state_time()), 5) + " τ" + segments_text;
       // A checkpoint parked before its segment's analysis could be written lies beyond it.
       const double t_checkpoint = checkpoint.times().back();
       if (std::abs(t_checkpoint - t_segments) > 0.5 * c.scene.output_interval)

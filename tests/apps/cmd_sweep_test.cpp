@@ -770,7 +770,16 @@ TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
       << read_text(dir / "status.txt");
   const std::string md = read_text(interim / "report.md");
   EXPECT_EQ(md.rfind("# Interim sweep report:", 0), 0u) << md.substr(0, 200);
-  EXPECT_NE(md.find("N_r = 100 (carried to 0.015 τ, 1 segment)"), std::string::npos) << md;
+  // The run's end: the carried checkpoint's steady state + the plan's run.after_steady 0.03.
+  const std::optional<double> t_steady =
+      io::H5mdReader((case100 / "carry" / "checkpoint.h5").string()).steady_state_time();
+  ASSERT_TRUE(t_steady.has_value());
+  std::ostringstream end;
+  end.precision(5);
+  end << *t_steady + 0.03;
+  EXPECT_NE(md.find("N_r = 100 (carried to 0.015 τ of its run's " + end.str() + " τ, 1 segment)"),
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("Not in this report: " + case10.filename().string()), std::string::npos) << md;
   EXPECT_NE(md.find("yes; unfinished: carried to 0.015 τ"), std::string::npos) << md;
   EXPECT_NE(md.find("N_r = 100, t = 0.015 τ"), std::string::npos) << "snapshot from the carried checkpoint";
