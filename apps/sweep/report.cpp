@@ -235,15 +235,34 @@ struct Point {
   std::string late_set_by = "–";
   bool late_at_limit = false;
   Estimate late_q, late_ratio;
+  // Particles fallen out of the chute at the window's first and last instant
+  // (instants.csv), and the τ between those instants; NaN without that column.
+  double fallen_first = NAN, fallen_last = NAN, fallen_span = NAN;
 };
+
+// Lubricant per bulk particle still in the chute with `fallen` gone. Every
+// fallen particle is counted as lubricant: the bed's holes let only the small
+// species through.
+double number_ratio_left(const Point& p, double fallen) {
+  const io::Scene& s = p.r->c->scene;
+  return static_cast<double>(s.lubricant.count - fallen) / static_cast<double>(s.bulk.count);
+}
+
+// Losing more than this fraction of its lubricant over the window makes a case
+// a reading over a falling N_r rather than at its own.
+constexpr double kDrainingFraction = 0.05;
+
+double drained_fraction(const Point& p) {
+  const auto lubricant = static_cast<double>(p.r->c->scene.lubricant.count);
+  return lubricant > 0 ? (p.fallen_last - p.fallen_first) / lubricant : NAN;
+}
+bool draining(const Point& p) { return drained_fraction(p) > kDrainingFraction; }
 
 // ⟨Q_p⟩ from p.late_from: the same per-instant table and block-averaging
 // estimator as the window's own mean.
-void add_late_window(const CaseResult& r, Point& p) {
-  const fs::path instants = r.analysis_dir / "instants.csv";
+void add_late_window(const CaseResult& r, const InstantTable& table, Point& p) {
   const double from = number_at(r.summary, {"stationarity", "suggested_from"});
-  if (!std::isfinite(from) || !fs::exists(instants)) return;
-  const InstantTable table = InstantTable::from_csv(read_csv(instants));
+  if (!std::isfinite(from)) return;
   const auto first = static_cast<std::size_t>(std::lower_bound(table.time.begin(), table.time.end(), from) -
                                               table.time.begin());
   if (first >= table.time.size() || !table.has("flow_rate_bulk")) return;
@@ -275,7 +294,15 @@ std::vector<Point> points_of(const std::vector<CaseResult>& results, std::option
     p.coated = estimate(r.summary, {"coverage", "fraction_above_0.9"});
     p.free_lubricant = estimate(r.summary, {"coverage", "free_lubricant"});
     p.fallen = estimate(r.summary, {"fallen"});
-    add_late_window(r, p);
+    if (const fs::path instants = r.analysis_dir / "instants.csv"; fs::exists(instants)) {
+      const InstantTable table = InstantTable::from_csv(read_csv(instants));
+      add_late_window(r, table, p);
+      if (const auto fallen = table.series("fallen"); !fallen.value.empty()) {
+        p.fallen_first = fallen.value.front();
+        p.fallen_last = fallen.value.back();
+        p.fallen_span = fallen.time.back() - fallen.time.front();
+      }
+    }
     pts.push_back(p);
   }
   if (base) {
@@ -697,6 +724,26 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
                    drifting +
                    ": the flow is still changing, so the window's mean is not its steady value (a longer "
                    "run, or a later window, is needed; docs/analysis.md \"Stationarity\").");
+    if (by_number_ratio) {
+      std::string drained;
+      for (const auto& p : pts) {
+        if (!draining(p)) continue;
+        drained += std::string(drained.empty() ? "" : "; ") + "N_r = " + p.r->c->value_text + " loses " +
+                   fmt(100 * drained_fraction(p), 2) + " % of its lubricant over its window (" +
+                   fmt(p.fallen_last - p.fallen_first, 6) + " particles, " +
+                   fmt((p.fallen_last - p.fallen_first) / p.fallen_span, 3) +
+                   " per τ; N_r left in the chute " + fmt(number_ratio_left(p, p.fallen_first)) + " → " +
+                   fmt(number_ratio_left(p, p.fallen_last)) + ")";
+      }
+      if (!drained.empty()) {
+        para(
+            "**Draining:** " + drained +
+            ". Its lubricant falls through the bed's holes, so its means average a flow over a falling "
+            "lubricant number, not one at the scene's N_r; Fig. 2 also shows it at the N_r left in the "
+            "chute. A bed that holds the lubricant (bed.backing_wall = true, docs/scene-format.md) keeps N_r "
+            "fixed; a shorter window (`powderflow merge CASE/analysis --from T --to T`) limits the loss.");
+      }
+    }
     if (!later.empty()) {
       para(
           "Where the averaged quantities stop relaxing (MSER-5 truncation, the latest over ⟨Q_p⟩, thickness, "
@@ -791,16 +838,39 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
         ch.series.push_back(series("solid flux from each case's MSER-5 start", pts, &Point::late_ratio));
         ch.legend = true;
       }
-      chart(ch, "fig2_flow_rate_ratio.png",
-            "Fig. 2: mean bulk flow rate normalised by the " + x_name + " = 0 case, with standard errors" +
-                (layer_reading
-                     ? std::string(": the bulk's solid flux, and the paper's width × thickness reading, "
-                                   "L_y ∫ v_x dz over the flowing layer as if it were solid (it grows when "
-                                   "the layer dilates; docs/analysis.md).")
-                     : std::string(".")) +
-                (late_reading ? std::string(" The solid flux is also shown averaged from where each case's "
-                                            "quantities stop relaxing (table below).")
-                              : std::string()));
+      // A draining case read at the lubricant it keeps: the bar spans the
+      // window's start to its end.
+      const bool any_draining = by_number_ratio && std::any_of(pts.begin(), pts.end(), draining);
+      if (any_draining) {
+        viz::Series left;
+        left.label = "solid flux at the N_r left in the chute (draining cases)";
+        left.style = viz::SeriesStyle::kPoints;
+        for (const auto& p : pts) {
+          if (!draining(p)) continue;
+          const double from = number_ratio_left(p, p.fallen_first), to = number_ratio_left(p, p.fallen_last);
+          left.x.push_back(0.5 * (from + to));
+          left.xerr.push_back(0.5 * std::abs(from - to));
+          left.y.push_back(p.ratio.mean);
+          left.yerr.push_back(or_zero(p.ratio.err));
+        }
+        ch.series.push_back(std::move(left));
+        ch.legend = true;
+      }
+      chart(
+          ch, "fig2_flow_rate_ratio.png",
+          "Fig. 2: mean bulk flow rate normalised by the " + x_name + " = 0 case, with standard errors" +
+              (layer_reading
+                   ? std::string(": the bulk's solid flux, and the paper's width × thickness reading, "
+                                 "L_y ∫ v_x dz over the flowing layer as if it were solid (it grows when "
+                                 "the layer dilates; docs/analysis.md).")
+                   : std::string(".")) +
+              (late_reading ? std::string(" The solid flux is also shown averaged from where each case's "
+                                          "quantities stop relaxing (table below).")
+                            : std::string()) +
+              (any_draining ? std::string(" A case that loses its lubricant through the bed is also shown at "
+                                          "the N_r left in the chute, its bar from the window's start to "
+                                          "its end (\"Draining\" above).")
+                            : std::string()));
       if (late_reading) {
         for (auto& b : window_sensitivity(pts, x_name)) doc.push_back(std::move(b));
       }
@@ -887,6 +957,10 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
         std::any_of(pts.begin(), pts.end(), [](const Point& p) { return p.fallen.mean > 0; });
     Table t{{x_name, "mean coverage", "fully coated (> 90 %)", "free lubricant", "geometric bound"}, {}};
     if (any_fallen) t.header.push_back("fallen out of the chute");
+    const bool left_column =
+        any_fallen && by_number_ratio &&
+        std::all_of(pts.begin(), pts.end(), [](const Point& p) { return std::isfinite(p.fallen_first); });
+    if (left_column) t.header.push_back("N_r left in the chute (window start → end)");
     for (const auto& p : pts) {
       const io::Scene& s = p.r->c->scene;
       const double r_l = 0.5 * s.lubricant.diameter, r_b = 0.5 * s.bulk.diameter;
@@ -895,13 +969,18 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
       t.rows.push_back({p.r->c->value_text, fmt(p.coverage), fmt(p.coated), fmt(p.free_lubricant),
                         fmt(std::min(1.0, s.number_ratio * cap))});
       if (any_fallen) t.rows.back().push_back(fmt(p.fallen));
+      if (left_column) {
+        t.rows.back().push_back(fmt(number_ratio_left(p, p.fallen_first)) + " → " +
+                                fmt(number_ratio_left(p, p.fallen_last)));
+      }
     }
     table(std::move(t));
     if (any_fallen) {
       para(
           "Fallen out of the chute: particles per instant below the bed's bottom (through the holes of a "
           "bed without its backing wall), left out of every other number here; the lubricant that stays "
-          "is fewer than N_r per bulk particle by that much.");
+          "is fewer than N_r per bulk particle by that much" +
+          std::string(left_column ? ": the last column, every fallen particle counted as lubricant." : "."));
     }
     para(
         "Coverage: the fraction of a bulk particle's surface shadowed by lubricant in contact "

@@ -1027,7 +1027,75 @@ TEST(Sweep, FallenLubricantGetsAColumnOnlyWhenSomethingFell) {
   const auto row = md.find("\n| 10 |", header);
   ASSERT_NE(row, std::string::npos) << md.substr(header, 1000);
   const std::string line = md.substr(row + 1, md.find('\n', row + 1) - row - 1);
-  EXPECT_TRUE(line.ends_with("| 7 ± 1 |")) << line;
+  // The instants still say nothing fell: the N_r left in the chute is the scene's.
+  EXPECT_TRUE(line.ends_with("| 7 ± 1 | 10 → 10 |")) << line;
+}
+
+// Rewrites the `column` of an instants.csv so it ramps linearly from `first`
+// at its first row to `last` at its last.
+void ramp_column(const fs::path& instants, const std::string& column, double first, double last) {
+  std::istringstream text(read_text(instants));
+  std::string header, line, cell;
+  std::getline(text, header);
+  std::vector<std::string> names;
+  for (std::istringstream h(header); std::getline(h, cell, ',');) names.push_back(cell);
+  const auto col = static_cast<std::size_t>(std::find(names.begin(), names.end(), column) - names.begin());
+  ASSERT_LT(col, names.size()) << instants << " has no column " << column;
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(text, line)) {
+    rows.emplace_back();
+    for (std::istringstream r(line); std::getline(r, cell, ',');) rows.back().push_back(cell);
+  }
+  ASSERT_GE(rows.size(), 2u);
+  std::ofstream out(instants);
+  out << header << "\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    rows[k].at(col) = std::to_string(first + (last - first) * static_cast<double>(k) / (rows.size() - 1));
+    for (std::size_t c = 0; c < rows[k].size(); ++c) out << (c ? "," : "") << rows[k][c];
+    out << "\n";
+  }
+}
+
+// A case that loses more than 5 % of its lubricant over its window is named
+// "Draining" with the N_r it keeps (lubricant minus fallen, per bulk particle,
+// at the window's start and end), and Fig. 2 shows it there too; a smaller
+// loss only fills the coverage table's column. The demo's N_r = 10 case holds
+// 24 bulk and 240 lubricant particles.
+TEST(Sweep, ADrainingCaseIsNamedWithTheNumberRatioItKeeps) {
+  const fs::path dir = scratch("draining");
+  const fs::path out = dir / "out";
+  const std::string args = two_dense_cases(out) + " --set bed.backing_wall=false";
+  ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  const std::string case10 = "case_lubricant.number_ratio=10";
+  const fs::path instants = out / case10 / "analysis" / "instants.csv";
+  io::Json summary = summary_of(out / case10);
+  summary["fallen"]["mean"] = io::Json(24.0);
+  std::ofstream(out / case10 / "analysis" / "summary.json") << summary.dump();
+
+  const auto coverage_row = [&](const std::string& md) {
+    const auto header = md.find("| N_r left in the chute (window start → end) |");
+    if (header == std::string::npos) return std::string();
+    const auto row = md.find("\n| 10 |", header);
+    return row == std::string::npos ? std::string() : md.substr(row + 1, md.find('\n', row + 1) - row - 1);
+  };
+  // 48 of 240 gone over the window: 20 %, N_r 10 -> 8.
+  ramp_column(instants, "fallen", 0, 48);
+  ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
+  std::string md = read_text(out / "report.md");
+  EXPECT_TRUE(coverage_row(md).ends_with("| 10 → 8 |")) << coverage_row(md) << "\n" << md;
+  EXPECT_NE(md.find("**Draining:** N_r = 10 loses 20 % of its lubricant over its window (48 particles, "),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("N_r left in the chute 10 → 8)"), std::string::npos) << md;
+  EXPECT_NE(md.find("also shown at the N_r left in the chute"), std::string::npos) << md;
+
+  // 9 of 240 (3.75 %): below the threshold, so only the column says it.
+  ramp_column(instants, "fallen", 0, 9);
+  ASSERT_EQ(sweep(args, dir / "log3.txt"), 0) << read_text(dir / "log3.txt");
+  md = read_text(out / "report.md");
+  EXPECT_TRUE(coverage_row(md).ends_with("| 10 → 9.62 |")) << coverage_row(md);
+  EXPECT_EQ(md.find("**Draining:**"), std::string::npos) << md;
+  EXPECT_EQ(md.find("also shown at the N_r left in the chute"), std::string::npos);
 }
 
 // --liggghts: decks settled in our engine, run by LIGGGHTS under mpirun
