@@ -740,8 +740,8 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
              ". The lubricant falls through the bed's holes, so such a case's means average a flow over a "
              "falling lubricant number, not one at the scene's N_r; Fig. 2 also shows it at the N_r left in "
              "the chute. A bed that holds the lubricant (bed.backing_wall = true, docs/scene-format.md) "
-             "keeps N_r "
-             "fixed; a shorter window (`powderflow merge CASE/analysis --from T --to T`) limits the loss.");
+             "keeps N_r fixed; a shorter window (`powderflow merge CASE/analysis --from T --to T`) limits "
+             "the loss.");
       }
     }
     if (!later.empty()) {
