@@ -72,6 +72,10 @@ class ProgressBar {
       const std::size_t used = std::strlen(line);
       std::snprintf(line + used, sizeof line - used, "  drained %zu", p.drained);
     }
+    if (p.recycled > 0) {
+      const std::size_t used = std::strlen(line);
+      std::snprintf(line + used, sizeof line - used, "  recycled %zu", p.recycled);
+    }
     if (tty_) {
       std::fprintf(stderr, "\r%-120s", line);
       dirty_ = true;
@@ -103,6 +107,8 @@ void print_summary(const sim::RunSummary& s, const std::string& path) {
             << "  particle-steps/s: " << s.particle_steps_per_second << " (mobile particles)\n"
             << "  neighbour-list rebuilds: " << s.neighbor_rebuilds << "\n"
             << "  drained (fell out of the chute): " << s.drained << "\n"
+            << "  recycled (fell out and re-entered above the flow, bed.drain = recycle): " << s.recycled
+            << "\n"
             << "  frames written: " << s.frames_written << " (" << s.frames_in_file << " in file)\n"
             << "  flow time reached: " << s.final_time << " tau\n"
             << "  steady state: ";

@@ -41,6 +41,13 @@ void check_expressible(const Scene& scene) {
     throw std::runtime_error(
         "export-liggghts: contact.tangential_model = lammps has no LIGGGHTS equivalent; use liggghts");
   }
+  // With the backing wall nothing falls out, and the setting does nothing.
+  if (scene.bed_drain == DrainFate::kRecycle && !scene.bed_backing_wall) {
+    throw std::runtime_error(
+        "export-liggghts: bed.drain = recycle has no LIGGGHTS equivalent here (the deck loses what falls out "
+        "at "
+        "its floor); use bed.drain = leave, or bed.backing_wall = true");
+  }
 }
 
 }  // namespace

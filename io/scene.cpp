@@ -260,6 +260,12 @@ std::vector<KeyDef> make_keys() {
                "a mobile particle whose centre falls this far below the bed's bottom has fallen out of the "
                "chute (possible only without the backing wall): it leaves the run, frozen where it crossed",
                &Scene::bed_drain_depth));
+  add(choice_key<DrainFate>(
+      "bed.drain", DrainFate::kLeave, {{"leave", DrainFate::kLeave}, {"recycle", DrainFate::kRecycle}},
+      "what becomes of a particle that falls out of the chute. leave: it leaves the run, frozen where it "
+      "crossed; recycle: it re-enters at rest just above the flow's top at a random x, y, so the chute keeps "
+      "its particle counts (N_r stays fixed on a bed whose holes pass lubricant)",
+      [](Scene& s) -> DrainFate& { return s.bed_drain; }));
 
   add(choice_key<NormalModel>("contact.normal_model", NormalModel::kHertz,
                               {{"hertz", NormalModel::kHertz}, {"hertz-stiffness", NormalModel::kHertzStiffness}},

@@ -20,6 +20,8 @@ enum class SizeDistribution { kUniform, kGaussian };
 enum class HeavinessReading { kDensity, kMass };
 enum class Precision { kFloat64, kFloat32 };
 enum class LubricantPlacement { kAttached, kRandom };
+// What becomes of a mobile particle that falls out of the chute (bed.drain).
+enum class DrainFate { kLeave, kRecycle };
 
 struct PairMaterial {
   double friction = 0.0;     // Coulomb coefficient, >= 0
@@ -58,6 +60,7 @@ struct Scene {
   double bed_spacing = 1.0;  // simple cubic lattice pitch, d_p
   bool bed_backing_wall = true;
   double bed_drain_depth = 1.0;  // d_p below the bed's bottom where mobile particles leave the run
+  DrainFate bed_drain = DrainFate::kLeave;
 
   // [contact]
   NormalModel normal_model = NormalModel::kHertz;

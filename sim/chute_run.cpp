@@ -47,10 +47,14 @@ void report_startup(const Engine& e, const io::Scene& scene, const RunOptions& o
   const double hole = std::sqrt(0.5) * scene.bed_spacing - 0.5 * scene.bed_diameter;
   if (!scene.bed_backing_wall && scene.lubricant.count > 0 &&
       0.5 * scene.lubricant.diameter * (1.0 - scene.lubricant.polydispersity) < hole) {
-    options.info("WARNING: bed.backing_wall is off and lubricant (r = " +
-                 std::to_string(0.5 * scene.lubricant.diameter) + ") fits through the bed's holes (radius " +
-                 std::to_string(hole) + "): it will fall out of the chute and leave the run at z < " +
-                 std::to_string(e.drain_height()) + " (bed.drain_depth)");
+    const std::string fits =
+        "bed.backing_wall is off and lubricant (r = " + std::to_string(0.5 * scene.lubricant.diameter) +
+        ") fits through the bed's holes (radius " + std::to_string(hole) +
+        "): it will fall out of the chute at z < " + std::to_string(e.drain_height()) +
+        " (bed.drain_depth) and ";
+    options.info(scene.bed_drain == io::DrainFate::kLeave
+                     ? "WARNING: " + fits + "leave the run (bed.drain = leave)"
+                     : fits + "re-enter at rest above the flow (bed.drain = recycle)");
   }
   std::ostringstream lists;
   lists << "neighbour list: Verlet skin " << e.skin() << " d_p (" << kSkinFraction
@@ -73,6 +77,7 @@ RunProgress progress_of(const Engine& e, bool settling, std::int64_t total, std:
   p.kinetic_energy = e.kinetic_energy();
   p.particles = mobile;
   p.drained = e.num_drained();
+  p.recycled = e.num_recycled();
   return p;
 }
 
@@ -174,6 +179,7 @@ void finish(const Engine& engine, io::H5mdWriter& writer, RunSummary& summary, C
   summary.final_time = engine.time();
   summary.neighbor_rebuilds = engine.num_rebuilds();
   summary.drained = engine.num_drained();
+  summary.recycled = engine.num_recycled();
 }
 
 }  // namespace

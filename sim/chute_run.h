@@ -25,6 +25,7 @@ struct RunProgress {
   double kinetic_energy = 0.0;
   std::size_t particles = 0;  // mobile at the start of the phase
   std::size_t drained = 0;    // fallen out of the chute so far (Engine::num_drained)
+  std::size_t recycled = 0;   // re-entered above the flow so far (Engine::num_recycled)
 };
 
 struct RunOptions {
@@ -52,6 +53,7 @@ struct RunSummary {
   std::size_t neighbor_rebuilds = 0;       // by this call
   std::size_t frames_in_file = 0;
   std::size_t drained = 0;  // particles fallen out of the chute by the end (Engine::num_drained)
+  std::size_t recycled = 0;                 // re-entries above the flow by the end (Engine::num_recycled)
   std::optional<double> steady_state_time;  // tau of flow
   double final_time = 0.0;
   bool stopped = false;  // by RunOptions::stop, before the run's end

@@ -11,6 +11,7 @@
 
 #include "sim/collision.h"
 #include "sim/permutation.h"
+#include "sim/random.h"
 #include "sim/space_filling_curve.h"
 #include "sim/state_text.h"
 
@@ -74,6 +75,7 @@ Engine::Engine(const io::Scene &scene, const io::Frame &initial, bool compute_in
   const double theta = scene.inclination_deg * std::numbers::pi / 180.0;
   gravity_ = scene.gravity * Vec3(std::sin(theta), 0.0, -std::cos(theta));
   backing_wall_ = scene.bed_backing_wall;
+  recycle_ = scene.bed_drain == io::DrainFate::kRecycle;
 
   const io::ParticleArrays &a = initial.particles;
   const std::size_t n = a.size();
@@ -253,8 +255,16 @@ void Engine::rebuild() {
 }
 
 void Engine::drain_fallen() {
+  std::vector<std::size_t> fallen;
   for (std::size_t i = 0; i < p_.size(); ++i) {
-    if (p_.fixed(i) || !(p_.z[i] < drain_z_)) continue;
+    if (!p_.fixed(i) && p_.z[i] < drain_z_) fallen.push_back(i);
+  }
+  if (recycle_) {
+    recycle(std::move(fallen));
+    rebuild_pending_ = true;
+    return;
+  }
+  for (const std::size_t i : fallen) {
     p_.drained[i] = 1;
     p_.inv_mass[i] = p_.inv_inertia[i] = 0.0;
     for (auto *v :
@@ -264,6 +274,34 @@ void Engine::drain_fallen() {
   }
   // Before this step's forces: the old list still pairs the drained particles.
   rebuild_pending_ = true;
+}
+
+// Each fallen particle re-enters at rest, its centre two radii above the
+// highest top of anything still in the chute (so it overlaps nothing), at an
+// (x, y) hashed from (seed, id, step): a restart needs no generator state, and
+// taking them in rank order keeps every bit independent of the storage order.
+void Engine::recycle(std::vector<std::size_t> fallen) {
+  std::sort(fallen.begin(), fallen.end(),
+            [&](std::size_t a, std::size_t b) { return p_.rank[a] < p_.rank[b]; });
+  double top = -kInf;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (!(p_.z[i] < drain_z_) && !p_.drained[i]) top = std::max(top, p_.z[i] + p_.radius[i]);
+  }
+  for (const std::size_t i : fallen) {
+    Random rng =
+        Random::keyed(scene_.seed, static_cast<std::uint64_t>(p_.id[i]), static_cast<std::uint64_t>(step_));
+    const double r = p_.radius[i];
+    p_.x[i] = wrapped(box_.lo[0] + rng.uniform() * box_.length(0), box_.lo[0], box_.length(0));
+    p_.y[i] = wrapped(box_.lo[1] + rng.uniform() * box_.length(1), box_.lo[1], box_.length(1));
+    p_.z[i] = top + 2.0 * r;
+    top = p_.z[i] + r;
+    for (auto *v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz}) (*v)[i] = 0.0;
+    for (PairShear *s : {&wall_shear_, &side_shear_lo_, &side_shear_hi_}) {
+      if (s->sx.empty()) continue;
+      s->sx[i] = s->sy[i] = s->sz[i] = 0.0;
+    }
+    ++recycled_;
+  }
 }
 
 void Engine::set_storage_reordering(bool on, std::int64_t every) {
@@ -882,7 +920,7 @@ io::Checkpoint Engine::checkpoint() const {
 
 std::string Engine::state_text() const {
   std::ostringstream out;
-  out << "powderflow-engine-state 2\n";
+  out << "powderflow-engine-state 3\n";
   out << "step " << step_ << "\n";
   out << "flowing " << (flowing_ ? 1 : 0) << "\n";
   out << "ke_start " << hex_double(ke_start_) << "\n";
@@ -890,6 +928,7 @@ std::string Engine::state_text() const {
   out << "last_power " << hex_double(last_power_) << "\n";
   out << "last_check_step " << last_check_step_ << "\n";
   out << "clock_origin " << hex_double(time_origin_) << " " << step_origin_ << "\n";
+  out << "recycled " << recycled_ << "\n";
   // Forces of the last evaluation used the half-step velocity and advanced
   // the shear history: they cannot be recomputed from the frame.
   out << "forces " << p_.size() << "\n";
@@ -917,8 +956,8 @@ void Engine::restore_state(const std::string &text) {
   };
   std::string tag;
   int version = 0;
-  if (!(in >> tag >> version) || tag != "powderflow-engine-state" || (version != 1 && version != 2)) {
-    throw std::runtime_error("checkpoint: not a version-1 or -2 powderflow engine state");
+  if (!(in >> tag >> version) || tag != "powderflow-engine-state" || version < 1 || version > 3) {
+    throw std::runtime_error("checkpoint: not a version-1, -2 or -3 powderflow engine state");
   }
   expect("step");
   in >> step_;
@@ -934,6 +973,10 @@ void Engine::restore_state(const std::string &text) {
   if (version >= 2) {  // version 1 (before time-step changes at restarts): origin zero
     time_origin_ = read_hex("clock_origin");
     in >> step_origin_;
+  }
+  if (version >= 3) {  // earlier versions could not recycle
+    expect("recycled");
+    in >> recycled_;
   }
   std::size_t n = 0;
   expect("forces");

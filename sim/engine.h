@@ -100,6 +100,10 @@ class Engine {
   // Particles that fell below the drain plane (bed bottom - bed.drain_depth):
   // fixed where they crossed, in no contact; only possible without the backing wall.
   std::size_t num_drained() const { return drained_; }
+  // With bed.drain = recycle, how many times a particle crossing the drain
+  // plane has re-entered above the flow instead (since the run began; carried
+  // by checkpoints).
+  std::size_t num_recycled() const { return recycled_; }
   double drain_height() const { return drain_z_; }
   // Storage order (re-sorted at neighbour rebuilds); frame() is in the
   // initial frame's order.
@@ -136,8 +140,10 @@ class Engine {
   void wall_contact(const PairLaw& law, std::size_t i, int axis, double sign, double gap, PairShear& shear,
                     std::size_t slot, double& fx, double& fy, double& fz, double& tx, double& ty, double& tz,
                     double& worst) const;
-  // Drains every mobile particle below drain_z_ and schedules a rebuild.
+  // Drains (or, with bed.drain = recycle, re-inserts) every mobile particle
+  // below drain_z_ and schedules a rebuild.
   void drain_fallen();
+  void recycle(std::vector<std::size_t> fallen);
   void check_overlap(double worst) const;
   void check_state();
   // `after` closes the message (what else the user may try).
@@ -165,6 +171,8 @@ class Engine {
   bool backing_wall_ = true;
   double drain_z_ = 0.0;
   std::size_t drained_ = 0;
+  bool recycle_ = false;
+  std::size_t recycled_ = 0;
   bool side_walls_ = false;
   bool flowing_ = false;
   bool rolling_ = false;  // some particle pair has rolling friction

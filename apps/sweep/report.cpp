@@ -739,9 +739,9 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
         para("**Draining:** " + drained +
              ". The lubricant falls through the bed's holes, so such a case's means average a flow over a "
              "falling lubricant number, not one at the scene's N_r; Fig. 2 also shows it at the N_r left in "
-             "the chute. A bed that holds the lubricant (bed.backing_wall = true, docs/scene-format.md) "
-             "keeps N_r fixed; a shorter window (`powderflow merge CASE/analysis --from T --to T`) limits "
-             "the loss.");
+             "the chute. A bed that holds the lubricant (bed.backing_wall = true, docs/scene-format.md), or "
+             "returning what falls out to the top of the flow (bed.drain = recycle), keeps N_r fixed; a "
+             "shorter window (`powderflow merge CASE/analysis --from T --to T`) limits the loss.");
       }
     }
     if (!later.empty()) {

@@ -109,6 +109,19 @@ TEST(LiggghtsDeckText, RefusesWhatLiggghtsCannotExpress) {
   const io::Scene scene = io::read_scene(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/seed_nr0.ini",
                                          {"contact.tangential_model=lammps"});
   EXPECT_THROW(io::liggghts_input_text(scene, head_on(io::kBulk, 0.5, 1, 1), {}), std::runtime_error);
+
+  // Recycling what falls through the bed: refused, naming the key, unless the
+  // backing wall keeps everything in (then the setting does nothing).
+  const std::string seed = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/seed_nr0.ini";
+  try {
+    io::liggghts_input_text(io::read_scene(seed, {"bed.drain=recycle", "bed.backing_wall=false"}),
+                            head_on(io::kBulk, 0.5, 1, 1), {});
+    ADD_FAILURE() << "bed.drain = recycle on the bare bed was exported";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bed.drain = recycle"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(io::liggghts_input_text(io::read_scene(seed, {"bed.drain=recycle"}),
+                                          head_on(io::kBulk, 0.5, 1, 1), {}));
 }
 
 TEST(LiggghtsDeckFiles, NeverOverwritesWithoutForce) {

@@ -504,29 +504,44 @@ TEST(EngineVerification, RestartFromACheckpointContinuesBitwise) {
   EXPECT_EQ(a.steady_state_time(), b.steady_state_time());
 }
 
-// Checkpoints written before the clock origin existed (engine state version
-// 1, no clock_origin line) still continue bitwise.
-TEST(EngineVerification, AVersionOneCheckpointStillContinuesBitwise) {
+// Checkpoints written before the recycled count (engine state version 2) and
+// before the clock origin (version 1, neither line) still continue bitwise.
+TEST(EngineVerification, OlderCheckpointsStillContinueBitwise) {
   omp_set_num_threads(1);
   const io::Scene s = tiny_chute();
   Engine a(s, build_chute(s));
   a.start_flow();
   for (int k = 0; k < 200; ++k) a.step();
-  io::Checkpoint cp = a.checkpoint();
-  std::string& state = cp.engine_state;
-  const auto header = state.find("powderflow-engine-state 2\n");
-  const auto origin = state.find("clock_origin ");
-  ASSERT_EQ(header, 0u);
-  ASSERT_NE(origin, std::string::npos);
-  state.erase(origin, state.find('\n', origin) + 1 - origin);
-  state.replace(0, std::string("powderflow-engine-state 2").size(), "powderflow-engine-state 1");
+  const io::Checkpoint current = a.checkpoint();
+  ASSERT_EQ(current.engine_state.find("powderflow-engine-state 3\n"), 0u);
+  const auto without = [](std::string state, const std::string& key) {
+    const auto at = state.find("\n" + key + " ");
+    EXPECT_NE(at, std::string::npos) << key;
+    if (at != std::string::npos) state.erase(at + 1, state.find('\n', at + 1) - at);
+    return state;
+  };
+  const auto as_version = [](std::string state, char v) {
+    state[std::string("powderflow-engine-state ").size()] = v;
+    return state;
+  };
+  io::Checkpoint v2 = current, v1 = current;
+  v2.engine_state = as_version(without(current.engine_state, "recycled"), '2');
+  v1.engine_state = as_version(without(v2.engine_state, "clock_origin"), '1');
   for (int k = 0; k < 300; ++k) a.step();
-  Engine b = Engine::from_checkpoint(s, cp);
-  for (int k = 0; k < 300; ++k) b.step();
-  expect_same_state(a.frame(), b.frame());
-  EXPECT_EQ(a.time(), b.time());
-  cp.engine_state.replace(0, std::string("powderflow-engine-state 1").size(), "powderflow-engine-state 3");
-  EXPECT_THROW(Engine::from_checkpoint(s, cp), std::runtime_error);
+  for (const io::Checkpoint* cp : {&v2, &v1}) {
+    Engine b = Engine::from_checkpoint(s, *cp);
+    for (int k = 0; k < 300; ++k) b.step();
+    expect_same_state(a.frame(), b.frame());
+    EXPECT_EQ(a.time(), b.time());
+    EXPECT_EQ(b.num_recycled(), 0u);
+  }
+  io::Checkpoint v4 = current;
+  v4.engine_state = as_version(current.engine_state, '4');
+  EXPECT_THROW(Engine::from_checkpoint(s, v4), std::runtime_error);
+  io::Checkpoint v3_without = current;
+  v3_without.engine_state = without(current.engine_state, "recycled");
+  EXPECT_THROW(Engine::from_checkpoint(s, v3_without), std::runtime_error)
+      << "version 3 needs its recycled line";
 }
 
 // A 3 x 3 bed without the backing wall and gravity straight down.
@@ -688,6 +703,115 @@ TEST(EngineDrain, DrainingChangesNothingAboveTheBed) {
     }
   }
   EXPECT_GT(compared, 400u);
+}
+
+// The highest top (z + r) of everything in the chute but particle `skip`.
+double highest_top(const Engine& e, std::size_t skip) {
+  const io::Frame f = e.frame();
+  double top = -1e300;
+  for (std::size_t k = 0; k < f.particles.size(); ++k) {
+    if (k != skip && f.particles.z[k] >= e.drain_height())
+      top = std::max(top, f.particles.z[k] + f.particles.radius[k]);
+  }
+  return top;
+}
+
+// bed.drain = recycle: the two spheres of the test above, with a bulk sphere
+// resting on the bed. The fast one crosses the drain plane and re-enters at
+// rest, its centre two radii above the highest top in the chute (the bulk
+// sphere's), inside the box; from there it falls freely, z = z0 - g t^2 / 2
+// (plus the half kick of its first step), until it lands. Nothing is ever below the plane, nothing is frozen,
+// and a checkpoint carries the count.
+TEST(EngineDrain, RecycledParticlesReenterAtRestAboveTheFlow) {
+  omp_set_num_threads(1);
+  io::Scene s = bare_bed_scene();
+  s.bed_drain = io::DrainFate::kRecycle;
+  io::Frame start = bare_bed_with(lubricant_at({{1.0, 1.0, 0.2, 0.0}, {1.02, 1.0, -0.2, -2.0}}));
+  io::Frame bulk = lubricant_at({{2.0, 2.0, 0.75, 0.0}});
+  bulk.particles.species[0] = io::kBulk;
+  bulk.particles.radius[0] = 0.5;
+  bulk.particles.mass[0] = 1.0;
+  append_particles(start, bulk);
+  Engine e(s, start);
+  const std::size_t slow = 9, fast = 10;
+  const double dt = s.time_step;
+  const double t_fast = -2.0 + std::sqrt(4.0 + 2.0 * 1.3);
+  const auto ends_above_the_plane = [&e] {
+    const io::Frame f = e.frame();
+    return *std::min_element(f.particles.z.begin(), f.particles.z.end()) >= e.drain_height();
+  };
+  while (e.num_recycled() == 0 && e.time() < t_fast + 2 * dt) {
+    e.step();
+    ASSERT_TRUE(ends_above_the_plane()) << "at t = " << e.time();
+  }
+  ASSERT_EQ(e.num_recycled(), 1u);
+  EXPECT_GT(e.time(), t_fast - 2 * dt);
+  EXPECT_EQ(e.num_drained(), 0u);
+  io::Frame f = e.frame();
+  const double z0 = f.particles.z[fast];
+  EXPECT_EQ(z0, highest_top(e, fast) + 2 * 0.05) << "two radii above the highest top";
+  EXPECT_GT(highest_top(e, fast), 1.2) << "the bulk sphere's, resting on the bed";
+  EXPECT_GE(f.particles.x[fast], 0.0);
+  EXPECT_LT(f.particles.x[fast], 3.0);
+  EXPECT_GE(f.particles.y[fast], 0.0);
+  EXPECT_LT(f.particles.y[fast], 3.0);
+  EXPECT_FALSE(f.particles.x[fast] == 1.02 && f.particles.y[fast] == 1.0) << "moved to a new (x, y)";
+  EXPECT_EQ(f.particles.vx[fast], 0.0);
+  EXPECT_DOUBLE_EQ(f.particles.vz[fast], -0.5 * dt) << "at rest, then the step's second half kick";
+
+  const io::Checkpoint cp = e.checkpoint();
+  const double t0 = e.time();
+  while (e.time() < t0 + 0.2) e.step();
+  f = e.frame();
+  const double t = e.time() - t0;
+  // Velocity Verlet from rest, the first half kick in the step that placed it.
+  EXPECT_NEAR(f.particles.z[fast], z0 - 0.5 * t * (t + dt), 1e-9) << "free fall from rest";
+
+  const double t_slow = std::sqrt(2.0 * 1.7);
+  while (e.time() < t_slow + 2 * dt) {
+    e.step();
+    ASSERT_TRUE(ends_above_the_plane()) << "at t = " << e.time();
+  }
+  EXPECT_EQ(e.num_recycled(), 2u);
+  EXPECT_EQ(e.num_drained(), 0u);
+  EXPECT_GT(e.frame().particles.z[slow], 0.5) << "the slow one re-entered too";
+  Engine b = Engine::from_checkpoint(s, cp);
+  EXPECT_EQ(b.num_recycled(), 1u);
+  while (b.step_count() < e.step_count()) b.step();
+  expect_same_state(e.frame(), b.frame());
+  EXPECT_EQ(b.num_recycled(), 2u);
+}
+
+// Two shots cross the plane in the same step and re-enter one above the
+// other; the order is by rank, so storage order changes no bit.
+TEST(EngineDrain, RecyclingDoesNotDependOnStorageOrder) {
+  omp_set_num_threads(1);
+  io::Scene s = tiny_chute();
+  s.bed_backing_wall = false;
+  s.bed_drain_depth = 0.0;
+  s.bed_drain = io::DrainFate::kRecycle;
+  io::Frame start = build_chute(s);
+  // The first two cross together; along the Morton curve the later rank comes first.
+  append_particles(start,
+                   lubricant_at({{2.0, 2.0, 0.0, -20.0}, {1.0, 1.0, 0.0, -20.0}, {1.0, 2.0, 0.0, -25.0}}));
+  Engine fixed_order(s, start), resorted(s, start);
+  fixed_order.set_storage_reordering(false);
+  resorted.set_storage_reordering(true, 1);
+  fixed_order.start_flow();
+  resorted.start_flow();
+  for (int k = 0; k < 4000; ++k) {
+    fixed_order.step();
+    resorted.request_rebuild();
+    resorted.step();
+  }
+  EXPECT_GE(fixed_order.num_recycled(), 3u);
+  EXPECT_EQ(fixed_order.num_recycled(), resorted.num_recycled());
+  EXPECT_EQ(fixed_order.num_drained(), 0u);
+  expect_same_state(fixed_order.frame(), resorted.frame());
+  const io::Frame f = fixed_order.frame();
+  const std::size_t a = f.particles.size() - 3, b = a + 1;
+  EXPECT_NEAR(std::abs(f.particles.z[b] - f.particles.z[a]), 3 * 0.05, 0.01)
+      << "the pair that crossed together re-entered one above the other";
 }
 
 // Bulk only, 4 x 4 box, 40 spheres: after filling, the layer accelerates
