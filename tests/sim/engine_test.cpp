@@ -662,15 +662,21 @@ TEST(EngineDrain, ParticlesFallingOutOfTheChuteLeaveTheRunWhereTheyCross) {
   EXPECT_EQ(b.num_drained(), 2u);
 }
 
+// tiny_chute() without the backing wall, its drain plane at the bed's bottom.
+io::Scene tiny_chute_draining_at_the_bed() {
+  io::Scene s = tiny_chute();
+  s.bed_backing_wall = false;
+  s.bed_drain_depth = 0.0;
+  return s;
+}
+
 // Draining only removes what has left the chute: everything still above the
 // drain plane moves exactly (bit for bit) as in a run where nothing drains.
 // A tiny lubricated fill on the bare bed, plus lubricant shot down through
 // four holes.
 TEST(EngineDrain, DrainingChangesNothingAboveTheBed) {
   omp_set_num_threads(1);
-  io::Scene s = tiny_chute();
-  s.bed_backing_wall = false;
-  s.bed_drain_depth = 0.0;
+  io::Scene s = tiny_chute_draining_at_the_bed();
   io::Frame start = build_chute(s);
   append_particles(
       start,
@@ -786,9 +792,7 @@ TEST(EngineDrain, RecycledParticlesReenterAtRestAboveTheFlow) {
 // other; the order is by rank, so storage order changes no bit.
 TEST(EngineDrain, RecyclingDoesNotDependOnStorageOrder) {
   omp_set_num_threads(1);
-  io::Scene s = tiny_chute();
-  s.bed_backing_wall = false;
-  s.bed_drain_depth = 0.0;
+  io::Scene s = tiny_chute_draining_at_the_bed();
   s.bed_drain = io::DrainFate::kRecycle;
   io::Frame start = build_chute(s);
   // The first two cross together; along the Morton curve the later rank comes first.
