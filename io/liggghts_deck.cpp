@@ -44,9 +44,8 @@ void check_expressible(const Scene& scene) {
   // With the backing wall nothing falls out, and the setting does nothing.
   if (scene.bed_drain == DrainFate::kRecycle && !scene.bed_backing_wall) {
     throw std::runtime_error(
-        "export-liggghts: bed.drain = recycle has no LIGGGHTS equivalent here (the deck loses what falls out "
-        "at "
-        "its floor); use bed.drain = leave, or bed.backing_wall = true");
+        "export-liggghts: bed.drain = recycle has no LIGGGHTS equivalent here (the deck loses what falls "
+        "out at its floor); use bed.drain = leave, or bed.backing_wall = true");
   }
 }
 
