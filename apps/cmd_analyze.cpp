@@ -139,6 +139,24 @@ class Trajectory {
     }
   }
 
+  // Drain-plane crossings so far (frozen or re-inserted) through every
+  // segment, if every one records them (format 1.1 on); none from dumps.
+  std::optional<io::TimeSeries> drain_crossings() const {
+    if (segments_.empty()) return std::nullopt;
+    io::TimeSeries all;
+    for (const auto& r : segments_) {
+      const auto s = r->drain_crossings();
+      if (!s) return std::nullopt;
+      for (std::size_t k = 0; k < s->step.size(); ++k) {
+        if (!all.step.empty() && s->step[k] <= all.step.back()) continue;
+        all.step.push_back(s->step[k]);
+        all.time.push_back(s->time[k]);
+        all.value.push_back(s->value[k]);
+      }
+    }
+    return all;
+  }
+
  private:
   static std::int64_t first_step(const io::H5mdReader& r) {
     return r.num_frames() > 0 ? r.steps().front() : std::numeric_limits<std::int64_t>::max();
@@ -359,6 +377,14 @@ int run(const Settings& s) {
   std::vector<std::vector<BlockAverager>> profile(profile_columns.size(), std::vector<BlockAverager>(n_bins));
 
   // Pass 2: the instants.
+  const auto crossings = traj.drain_crossings();
+  // The count at a frame: its last sample at or before the frame's step.
+  const auto crossings_at = [&crossings](std::int64_t step) {
+    const auto after = std::upper_bound(crossings->step.begin(), crossings->step.end(), step);
+    return after == crossings->step.begin()
+               ? NAN
+               : crossings->value[static_cast<std::size_t>(after - crossings->step.begin() - 1)];
+  };
   InstantTable table;
   Distribution coordination;
   std::vector<BlockAverager> histogram(static_cast<std::size_t>(s.coverage.histogram_bins));
@@ -395,6 +421,7 @@ int run(const Settings& s) {
         put("ke_translational", ke[k].translational);
         put("ke_rotational", ke[k].rotational);
         put("fallen", static_cast<double>(fallen));
+        if (crossings) put("drain_crossings", crossings_at(f.step));
         contacts_csv << f.time << "," << f.step;
         for (const auto& [a, b] : species_pairs()) {
           put("n_" + pair_key(a, b), static_cast<double>(contacts.n(a, b)));

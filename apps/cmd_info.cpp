@@ -102,6 +102,10 @@ int cmd_info(const Args& args) {
     out << ", last " << ke.value.back() << " m_p g d_p at t = " << ke.time.back() << " tau";
   }
   out << "\n";
+  if (const auto crossings = r.drain_crossings(); crossings && !crossings->value.empty()) {
+    out << "drain-plane crossings: " << crossings->value.back() << " by t = " << crossings->time.back()
+        << " tau\n";
+  }
   const auto steady = r.steady_state_time();
   out << "steady state: "
       << (steady ? "reached at t = " + range_text(*steady, *steady) + " tau" : "not reached") << "\n";

@@ -297,6 +297,27 @@ TimeSeries H5mdReader::kinetic_energy() const {
   });
 }
 
+std::optional<TimeSeries> H5mdReader::drain_crossings() const {
+  const Impl& m = *impl_;
+  return guarded(m.path, [&]() -> std::optional<TimeSeries> {
+    if (!h5::exists(m.file.get(), lay::kDrainCrossings)) return std::nullopt;
+    Handle g = h5::open_group(m.file.get(), lay::kDrainCrossings);
+    Handle step = h5::open_dataset(g.get(), "step");
+    Handle time = h5::open_dataset(g.get(), "time");
+    Handle value = h5::open_dataset(g.get(), "value");
+    std::size_t n = m.n_ke;
+    for (const Handle* d : {&step, &time, &value}) {
+      n = std::min<std::size_t>(n, h5::extent(d->get()).at(0));
+    }
+    TimeSeries s;
+    s.step = h5::read_vector<std::int64_t>(step.get(), 0, n);
+    s.time = h5::read_vector<double>(time.get(), 0, n);
+    const auto count = h5::read_vector<std::int64_t>(value.get(), 0, n);
+    s.value.assign(count.begin(), count.end());
+    return s;
+  });
+}
+
 std::optional<double> H5mdReader::steady_state_time() const {
   const Impl& m = *impl_;
   return guarded(m.path, [&]() -> std::optional<double> {

@@ -58,6 +58,9 @@ class H5mdReader {
   // How the run was made (see SceneRecord).
   const SceneRecord& scene() const;
   TimeSeries kinetic_energy() const;
+  // Cumulative count of drain-plane crossings (frozen or re-inserted), sampled
+  // with kinetic_energy; empty for a file older than format 1.1.
+  std::optional<TimeSeries> drain_crossings() const;
   std::optional<double> steady_state_time() const;  // tau; empty if not reached
 
   bool has_checkpoint() const;

@@ -93,6 +93,7 @@ struct H5mdWriter::Impl {
   Handle powderflow_group, ke_group, checkpoint_group;
   Handle series_value[kNumSeries], frame_step, frame_time;
   Handle ke_step, ke_time, ke_value;
+  Handle drain_value;  // invalid in a 1.0 file being appended to
   Handle slot_group[lay::kCheckpointSlots];
 
   std::size_t n_particles = 0;
@@ -217,6 +218,16 @@ void H5mdWriter::Impl::create(const SceneRecord& scene, const Frame& s) {
     h5::write_attribute(g.get(), lay::kSteadyStateTime, std::numeric_limits<double>::quiet_NaN());
   }
   {
+    Handle g = h5::create_group(f, lay::kDrainCrossings);
+    for (const char* name : {"step", "time"}) {
+      const std::string target = std::string(lay::kKineticEnergy) + "/" + name;
+      check(H5Lcreate_hard(f, target.c_str(), g.get(), name, H5P_DEFAULT, H5P_DEFAULT),
+            std::string("link ") + name);
+    }
+    Handle v = h5::create_extendable(g.get(), "value", H5T_STD_I64LE, {}, 1024, 0);
+    h5::write_attribute(v.get(), "unit", std::string("particles"));
+  }
+  {
     Handle g = h5::create_group(f, lay::kParameters);
     h5::write_string_dataset(g.get(), "scene_source", scene.source);
     h5::write_string_dataset(g.get(), "scene_text", scene.text);
@@ -297,6 +308,7 @@ void H5mdWriter::Impl::reopen() {
   h5::set_rows(frame_step.get(), n_frames);
   h5::set_rows(frame_time.get(), n_frames);
   for (const Handle* d : {&ke_step, &ke_time, &ke_value}) h5::set_rows(d->get(), n_ke);
+  if (drain_value.valid()) h5::set_rows(drain_value.get(), n_ke);
 
   const auto value_dims = h5::extent(series_value[0].get());
   n_particles = static_cast<std::size_t>(value_dims.at(1));
@@ -337,6 +349,10 @@ void H5mdWriter::Impl::open_handles() {
   ke_step = h5::open_dataset(ke_group.get(), "step");
   ke_time = h5::open_dataset(ke_group.get(), "time");
   ke_value = h5::open_dataset(ke_group.get(), "value");
+  // SWMR cannot add it to a 1.0 file: such a file goes on without the series.
+  if (h5::exists(f, lay::kDrainCrossings)) {
+    drain_value = h5::open_dataset(f, std::string(lay::kDrainCrossings) + "/value");
+  }
   for (int slot = 0; slot < lay::kCheckpointSlots; ++slot) {
     slot_group[slot] = h5::open_group(checkpoint_group.get(), "slot_" + std::to_string(slot));
   }
@@ -420,7 +436,7 @@ void H5mdWriter::Impl::close() {
     flush_failure = std::current_exception();
   }
   for (auto* h : {&powderflow_group, &ke_group, &checkpoint_group, &frame_step, &frame_time, &ke_step,
-                  &ke_time, &ke_value}) {
+                  &ke_time, &ke_value, &drain_value}) {
     h->reset();
   }
   for (auto& h : series_value) h.reset();
@@ -520,7 +536,8 @@ void H5mdWriter::append(const Frame& frame) {
   });
 }
 
-void H5mdWriter::append_kinetic_energy(std::int64_t step, double time, double kinetic_energy) {
+void H5mdWriter::append_observables(std::int64_t step, double time, double kinetic_energy,
+                                    std::int64_t drain_crossings) {
   Impl& m = *impl_;
   guarded(m.path, [&] {
     m.require_open();
@@ -532,6 +549,10 @@ void H5mdWriter::append_kinetic_energy(std::int64_t step, double time, double ki
     h5::write_rows(m.ke_step.get(), m.n_ke, 1, H5T_NATIVE_INT64, &step);
     h5::write_rows(m.ke_time.get(), m.n_ke, 1, H5T_NATIVE_DOUBLE, &time);
     h5::write_rows(m.ke_value.get(), m.n_ke, 1, H5T_NATIVE_DOUBLE, &kinetic_energy);
+    if (m.drain_value.valid()) {
+      h5::set_rows(m.drain_value.get(), m.n_ke + 1);
+      h5::write_rows(m.drain_value.get(), m.n_ke, 1, H5T_NATIVE_INT64, &drain_crossings);
+    }
     ++m.n_ke;
     m.last_ke_step = step;
   });

@@ -43,7 +43,7 @@ auto guarded(const std::string& path, F&& body) {
 // Version of powderflow's use of H5MD (groups and attributes beyond the
 // standard). Readers reject a newer major version.
 inline constexpr int kTrajectoryFormatMajor = 1;
-inline constexpr int kTrajectoryFormatMinor = 0;
+inline constexpr int kTrajectoryFormatMinor = 1;
 
 struct H5mdWriterOptions {
   Precision precision = Precision::kFloat64;  // of position/velocity/angular velocity values
@@ -94,8 +94,11 @@ class H5mdWriter {
   // Appends one frame. Particle count, ids order, box and the
   // angular-velocity flag must match the static data; steps must increase.
   void append(const Frame& frame);
-  // Appends one sample to /observables/kinetic_energy (steps must increase).
-  void append_kinetic_energy(std::int64_t step, double time, double kinetic_energy);
+  // Appends one sample to /observables/kinetic_energy and, where the file has
+  // it (format 1.1 on), /observables/drain_crossings: how many times a mobile
+  // particle has crossed the drain plane so far (steps must increase).
+  void append_observables(std::int64_t step, double time, double kinetic_energy,
+                          std::int64_t drain_crossings);
   // Records when steady state began (tau); NaN = not reached.
   void set_steady_state_time(double time);
   // Writes a restart checkpoint (full float64 state, contact history, engine

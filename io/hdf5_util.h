@@ -126,6 +126,8 @@ inline constexpr const char* kPosition = "/particles/all/position";
 inline constexpr const char* kVelocity = "/particles/all/velocity";
 inline constexpr const char* kAngularVelocity = "/particles/all/angular_velocity";
 inline constexpr const char* kKineticEnergy = "/observables/kinetic_energy";
+// Sampled with kinetic_energy (its step and time are hard links); since 1.1.
+inline constexpr const char* kDrainCrossings = "/observables/drain_crossings";
 inline constexpr const char* kParameters = "/parameters";
 inline constexpr const char* kPowderflow = "/powderflow";
 inline constexpr const char* kCheckpoint = "/powderflow/checkpoint";

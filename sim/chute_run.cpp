@@ -88,13 +88,18 @@ void maybe_checkpoint(const Engine& engine, io::H5mdWriter& writer, const io::Sc
   }
 }
 
+void append_observables(const Engine& engine, io::H5mdWriter& writer) {
+  writer.append_observables(engine.step_count(), engine.time(), engine.kinetic_energy(),
+                            static_cast<std::int64_t>(engine.num_drained() + engine.num_recycled()));
+}
+
 // Output at every output_interval; frames already in the file (a restart
 // after a crash between a flush and its checkpoint) are not written again.
 void write_output(Engine& engine, io::H5mdWriter& writer, const io::Scene& scene, bool last,
                   RunSummary& summary) {
   if (engine.step_count() <= writer.last_step()) return;
   writer.append(engine.frame());
-  writer.append_kinetic_energy(engine.step_count(), engine.time(), engine.kinetic_energy());
+  append_observables(engine, writer);
   ++summary.frames_written;
   maybe_checkpoint(engine, writer, scene, last);
 }
@@ -317,7 +322,7 @@ RunSummary continue_chute_into(const std::string& source, const RunOptions& opti
     if (options.checkpoint_only) {
       // The state as a frame too: the file renders and exports like a trajectory.
       writer.append(start);
-      writer.append_kinetic_energy(engine.step_count(), engine.time(), engine.kinetic_energy());
+      append_observables(engine, writer);
       ++summary.frames_written;
     }
     writer.write_checkpoint(engine.checkpoint());

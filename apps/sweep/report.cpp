@@ -238,6 +238,9 @@ struct Point {
   // Particles fallen out of the chute at the window's first and last instant
   // (instants.csv), and the τ between those instants; NaN without that column.
   double fallen_first = NAN, fallen_last = NAN, fallen_span = NAN;
+  // The same for the trajectory's count of drain-plane crossings; NaN where
+  // instants.csv has no such column (a trajectory older than format 1.1).
+  double crossings_first = NAN, crossings_last = NAN, crossings_span = NAN;
 };
 
 // Lubricant per bulk particle still in the chute with `fallen` gone. Every
@@ -301,6 +304,11 @@ std::vector<Point> points_of(const std::vector<CaseResult>& results, std::option
         p.fallen_first = fallen.value.front();
         p.fallen_last = fallen.value.back();
         p.fallen_span = fallen.time.back() - fallen.time.front();
+      }
+      if (const auto crossed = table.series("drain_crossings"); !crossed.value.empty()) {
+        p.crossings_first = crossed.value.front();
+        p.crossings_last = crossed.value.back();
+        p.crossings_span = crossed.time.back() - crossed.time.front();
       }
     }
     pts.push_back(p);
@@ -742,6 +750,21 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
              "the chute. A bed that holds the lubricant (bed.backing_wall = true, docs/scene-format.md), or "
              "returning what falls out to the top of the flow (bed.drain = recycle), keeps N_r fixed; a "
              "shorter window (`powderflow merge CASE/analysis --from T --to T`) limits the loss.");
+      }
+      std::string recycled;
+      for (const auto& p : pts) {
+        const double n = p.crossings_last - p.crossings_first;
+        if (p.r->c->scene.bed_drain != io::DrainFate::kRecycle || !(n > 0)) continue;
+        recycled += std::string(recycled.empty() ? "" : "; ") + "N_r = " + p.r->c->value_text + " returns " +
+                    fmt(n, 6) + " particles over its window (" + fmt(n / p.crossings_span, 3) + " per τ, " +
+                    fmt(100 * n / static_cast<double>(p.r->c->scene.lubricant.count), 2) +
+                    " % of its lubricant)";
+      }
+      if (!recycled.empty()) {
+        para("**Recycled:** " + recycled +
+             ". With bed.drain = recycle, what falls through the bed re-enters at rest above the flow, so "
+             "N_r stays the scene's; these counts say how much lubricant passes through the bed's holes "
+             "meanwhile (the trajectory's /observables/drain_crossings).");
       }
     }
     if (!later.empty()) {

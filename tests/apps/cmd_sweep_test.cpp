@@ -1096,6 +1096,29 @@ TEST(Sweep, ADrainingCaseIsNamedWithTheNumberRatioItKeeps) {
   EXPECT_TRUE(coverage_row(md).ends_with("| 10 → 9.62 |")) << coverage_row(md);
   EXPECT_EQ(md.find("**Draining:**"), std::string::npos) << md;
   EXPECT_EQ(md.find("also shown at the N_r left in the chute"), std::string::npos);
+  EXPECT_EQ(md.find("**Recycled:**"), std::string::npos) << "bed.drain = leave";
+}
+
+// With bed.drain = recycle the analysis carries the trajectory's count of
+// drain-plane crossings into instants.csv, and the report says how many
+// re-entered over the window. A tiny case cannot drain in test time, so the
+// column is ramped (0 -> 60 of 240) and the report rebuilt.
+TEST(Sweep, ARecyclingCaseSaysHowMuchPassedThroughTheBed) {
+  const fs::path dir = scratch("recycled");
+  const fs::path out = dir / "out";
+  const std::string args = two_dense_cases(out) + " --set bed.backing_wall=false --set bed.drain=recycle";
+  ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  const fs::path instants = out / "case_lubricant.number_ratio=10" / "analysis" / "instants.csv";
+  ASSERT_NE(read_text(instants).find("drain_crossings"), std::string::npos) << "a column from the trajectory";
+  EXPECT_EQ(read_text(out / "report.md").find("**Recycled:**"), std::string::npos) << "nothing crossed";
+
+  ramp_column(instants, "drain_crossings", 0, 60);
+  ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
+  const std::string md = read_text(out / "report.md");
+  EXPECT_NE(md.find("**Recycled:** N_r = 10 returns 60 particles over its window ("), std::string::npos)
+      << md;
+  EXPECT_NE(md.find(" per τ, 25 % of its lubricant)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("**Draining:**"), std::string::npos) << "nothing is lost";
 }
 
 // --liggghts: decks settled in our engine, run by LIGGGHTS under mpirun

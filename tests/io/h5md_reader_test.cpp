@@ -187,7 +187,7 @@ TEST(PowderflowInfo, SummarisesATrajectory) {
                  make_frame(kParticles, 0), o);
     // Frames every 0.05 tau from t = 0.
     for (int k = 0; k < 5; ++k) w.append(make_frame(kParticles, 50 * k));
-    w.append_kinetic_energy(0, 0.0, 3.0);
+    w.append_observables(0, 0.0, 3.0, 17);
     w.set_steady_state_time(0.125);
     w.write_checkpoint(test::make_checkpoint(kParticles, 200));
   }
@@ -200,8 +200,9 @@ TEST(PowderflowInfo, SummarisesATrajectory) {
        {R"(particles: 120 \(values float64, deflate 1, with angular velocity\))", R"(bulk +40 )",
         R"(lubricant +40 +0\.05\n)", R"(bed +40 )",
         R"(frames: 5, t = 0 \.\. 0\.2 tau \(steps 0 \.\. 200\), output interval 0\.05 tau\n)",
-        R"(steady state: reached at t = 0\.125 tau)", R"(checkpoint: step 200, t = 0\.2 tau)",
-        R"(overrides: run\.duration=2)", R"(# resolved scene parameters\n\[run\]\nduration = 2\n)"}) {
+        R"(drain-plane crossings: 17 by t = 0 tau\n)", R"(steady state: reached at t = 0\.125 tau)",
+        R"(checkpoint: step 200, t = 0\.2 tau)", R"(overrides: run\.duration=2)",
+        R"(# resolved scene parameters\n\[run\]\nduration = 2\n)"}) {
     EXPECT_TRUE(std::regex_search(out, std::regex(expected))) << "missing /" << expected << "/ in\n" << out;
   }
   const std::string bad = run_info(dir.file("missing.h5"), code);

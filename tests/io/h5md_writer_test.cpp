@@ -53,7 +53,7 @@ TEST(H5mdWriter, RoundTripIsBitwiseForFloat64) {
   {
     H5mdWriter w(path, sample_scene(), make_frame(n, 0), options(1));
     for (int k = 0; k < 5; ++k) w.append(make_frame(n, 100 * k));
-    for (int k = 0; k < 8; ++k) w.append_kinetic_energy(50 * k, 0.05 * k, 1.0 / (k + 1));
+    for (int k = 0; k < 8; ++k) w.append_observables(50 * k, 0.05 * k, 1.0 / (k + 1), 3 * k * k);
     w.set_steady_state_time(0.25);
     EXPECT_EQ(w.num_frames(), 5u);
     EXPECT_EQ(w.last_step(), 400);
@@ -81,6 +81,12 @@ TEST(H5mdWriter, RoundTripIsBitwiseForFloat64) {
     EXPECT_EQ(ke.time[k], 0.05 * k);
     EXPECT_EQ(ke.value[k], 1.0 / (k + 1));
   }
+  const auto crossings = r.drain_crossings();
+  ASSERT_TRUE(crossings.has_value());
+  EXPECT_EQ(crossings->step, ke.step);
+  EXPECT_EQ(crossings->time, ke.time);
+  ASSERT_EQ(crossings->value.size(), 8u);
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(crossings->value[k], 3 * k * k);
   ASSERT_TRUE(r.steady_state_time().has_value());
   EXPECT_EQ(*r.steady_state_time(), 0.25);
   EXPECT_FALSE(r.has_checkpoint());
@@ -319,7 +325,7 @@ TEST(H5mdWriter, OpenAppendContinuesAfterTheLastFrame) {
   {
     H5mdWriter w(path, sample_scene(), make_frame(n, 0), options(1, Precision::kFloat32));
     for (int k = 0; k < 3; ++k) w.append(make_frame(n, k));
-    w.append_kinetic_energy(0, 0.0, 2.0);
+    w.append_observables(0, 0.0, 2.0, 5);
   }
   {
     H5mdWriter w = H5mdWriter::open_append(path, options());
@@ -328,7 +334,7 @@ TEST(H5mdWriter, OpenAppendContinuesAfterTheLastFrame) {
     EXPECT_THROW(w.append(make_frame(n, 2)), H5mdError);
     w.append(make_frame(n, 3));
     w.append(make_frame(n, 4));
-    w.append_kinetic_energy(4, 0.004, 1.0);
+    w.append_observables(4, 0.004, 1.0, 9);
   }
   H5mdReader r(path);
   ASSERT_EQ(r.num_frames(), 5u);
@@ -339,7 +345,37 @@ TEST(H5mdWriter, OpenAppendContinuesAfterTheLastFrame) {
     EXPECT_EQ(f.particles.y[7], static_cast<double>(static_cast<float>(make_frame(n, k).particles.y[7])));
   }
   EXPECT_EQ(r.kinetic_energy().value, (std::vector<double>{2.0, 1.0}));
+  EXPECT_EQ(r.drain_crossings().value().value, (std::vector<double>{5, 9}));
   EXPECT_THROW(H5mdWriter::open_append(dir.file("missing.h5")), H5mdError);
+}
+
+// A format 1.0 file has no /observables/drain_crossings, and SWMR cannot add
+// it: appending goes on without it, and the reader says there is none.
+TEST(H5mdWriter, AFileWithoutDrainCrossingsIsAppendedToWithoutThem) {
+  test::TempDir dir("h5md_append_1_0");
+  const std::string path = dir.file("run.h5");
+  const std::size_t n = 12;
+  {
+    H5mdWriter w(path, sample_scene(), make_frame(n, 0), options(1));
+    w.append(make_frame(n, 0));
+    w.append_observables(0, 0.0, 2.0, 1);
+  }
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Ldelete(f, "/observables/drain_crossings", H5P_DEFAULT), 0);
+    H5Fclose(f);
+  }
+  ASSERT_FALSE(H5mdReader(path).drain_crossings().has_value());
+  {
+    H5mdWriter w = H5mdWriter::open_append(path, options());
+    w.append(make_frame(n, 1));
+    w.append_observables(1, 0.001, 1.5, 2);
+  }
+  const H5mdReader r(path);
+  EXPECT_EQ(r.num_frames(), 2u);
+  EXPECT_EQ(r.kinetic_energy().value, (std::vector<double>{2.0, 1.5}));
+  EXPECT_FALSE(r.drain_crossings().has_value());
 }
 
 // A SIGKILL can cut a write() between two memory pages, never inside one, and
@@ -358,7 +394,7 @@ TEST(H5mdWriter, NoObjectHeaderStraddlesAPageBoundary) {
         H5mdWriter w(path, sample_scene(), make_frame(n, 0), options(compression));
         for (int k = 0; k < 12; ++k) {
           w.append(make_frame(n, k));
-          w.append_kinetic_energy(k, 1e-3 * k, 1.0);
+          w.append_observables(k, 1e-3 * k, 1.0, k);
           if (k % 5 == 4) w.write_checkpoint(make_checkpoint(n, k));
         }
       }
@@ -418,7 +454,7 @@ void send(int fd, Record type, std::int64_t v) {
     o.flush_every = flush_every;
     H5mdWriter w(path, sample_scene(), make_frame(kCrashParticles, 0), o);
     for (std::int64_t k = 0; k < 100000; ++k) {
-      w.append_kinetic_energy(k, 1e-3 * k, test::value(k, 0, 15));
+      w.append_observables(k, 1e-3 * k, test::value(k, 0, 15), 7 * k);
       const bool flushes = (k + 1) % flush_every == 0;
       if (flushes) send(fd, kFlushing, k + 1);
       w.append(make_frame(kCrashParticles, k));
@@ -536,6 +572,11 @@ TEST(H5mdCrash, SigkillLeavesEveryFlushedFrameReadable) {
       ASSERT_GE(ke.value.size(), static_cast<std::size_t>(report.flushed));
       for (std::size_t k = 0; k < ke.value.size(); ++k) {
         ASSERT_EQ(ke.value[k], test::value(k, 0, 15)) << "kinetic energy sample " << k;
+      }
+      const TimeSeries crossings = r.drain_crossings().value();
+      ASSERT_EQ(crossings.value.size(), ke.value.size());
+      for (std::size_t k = 0; k < crossings.value.size(); ++k) {
+        ASSERT_EQ(crossings.value[k], 7.0 * static_cast<double>(k)) << "drain-crossings sample " << k;
       }
       if (report.checkpointed >= 0) {
         ASSERT_TRUE(r.has_checkpoint());

@@ -16,9 +16,11 @@
 #include <string>
 
 #include "io/h5md_reader.h"
+#include "io/h5md_writer.h"
 #include "sim/engine.h"
 #include "sim/scene_builder.h"
 #include "tests/sim/seed_scene.h"
+#include "tests/sim/shots.h"
 
 namespace powderflow::sim {
 namespace {
@@ -397,6 +399,58 @@ TEST(ChuteRun, InstabilityStopsTheRunAndLeavesAValidFileWithoutNaN) {
                           &f.particles.vz}) {
       for (double c : *v) ASSERT_TRUE(std::isfinite(c)) << "frame " << k;
     }
+  }
+  fs::remove_all(dir);
+}
+
+// /observables/drain_crossings holds, at every frame, how many mobile
+// particles have crossed the drain plane so far, whether frozen there (leave)
+// or re-inserted above the flow (recycle): the engine's own counts, stepped
+// alongside. Four lubricant spheres are shot down through the bed's holes and
+// the run continues from that state's checkpoint.
+TEST(ChuteRun, TheTrajectoryCountsDrainPlaneCrossings) {
+  omp_set_num_threads(1);
+  const fs::path dir = temp_dir();
+  for (const io::DrainFate fate : {io::DrainFate::kLeave, io::DrainFate::kRecycle}) {
+    SCOPED_TRACE(fate == io::DrainFate::kLeave ? "leave" : "recycle");
+    io::Scene s = tiny_run_scene();
+    s.bed_backing_wall = false;
+    s.bed_drain_depth = 0.0;
+    s.bed_drain = fate;
+    s.duration = 0.04;  // the shots cross z = -0.5 between 0.017 and 0.025 tau
+    s.output_interval = 0.002;
+    io::Frame start = build_chute(s);
+    test::append_particles(start, test::lubricant_at({{1.0, 1.0, 0.0, -20.0},
+                                                      {2.0, 1.0, 0.0, -20.0},
+                                                      {1.0, 2.0, 0.0, -25.0},
+                                                      {2.0, 2.0, 0.0, -30.0}}));
+    Engine reference(s, start);
+    reference.start_flow();
+    const std::string shots = (dir / "shots.h5").string();
+    {
+      io::H5mdWriterOptions o = io::H5mdWriterOptions::from_scene(s);
+      o.overwrite = true;
+      io::H5mdWriter w(shots, s, reference.frame(), o);
+      w.write_checkpoint(reference.checkpoint());
+    }
+    RunOptions options;
+    options.output = (dir / "crossings.h5").string();
+    options.overwrite = true;
+    continue_chute_into(shots, options);
+
+    const io::H5mdReader r(options.output);
+    const auto crossings = r.drain_crossings();
+    ASSERT_TRUE(crossings.has_value());
+    EXPECT_EQ(crossings->step, r.kinetic_energy().step);
+    ASSERT_EQ(crossings->value.size(), r.num_frames());
+    for (std::size_t k = 0; k < crossings->value.size(); ++k) {
+      while (reference.step_count() < crossings->step[k]) reference.step();
+      ASSERT_EQ(crossings->value[k], static_cast<double>(reference.num_drained() + reference.num_recycled()))
+          << "sample " << k << " at t = " << crossings->time[k];
+    }
+    EXPECT_EQ(crossings->value.front(), 0.0);
+    EXPECT_GE(crossings->value.back(), 4.0) << "the four shots, and any of the fill";
+    EXPECT_EQ(fate == io::DrainFate::kLeave ? reference.num_recycled() : reference.num_drained(), 0u);
   }
   fs::remove_all(dir);
 }
