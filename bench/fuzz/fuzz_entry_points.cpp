@@ -91,6 +91,7 @@ void h5md_reader_one_input(const std::uint8_t* data, std::size_t size, const std
     io::H5mdReader reader(scratch_path);
     for (std::size_t k = 0; k < reader.num_frames(); ++k) check_frame(reader.read_frame(k), "H5mdReader");
     reader.kinetic_energy();
+    reader.drain_crossings();
     reader.steady_state_time();
     if (reader.has_checkpoint()) reader.read_checkpoint();
   } catch (const std::bad_alloc&) {
