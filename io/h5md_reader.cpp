@@ -278,43 +278,40 @@ std::vector<Frame> H5mdReader::read_frames(std::size_t first, std::size_t count)
   return frames;
 }
 
+namespace {
+
+// The first `samples` of the time series in `group` (fewer if a dataset is
+// shorter), its values read as `Value`.
+template <class Value>
+TimeSeries read_time_series(hid_t file, const char* group, std::size_t samples) {
+  Handle g = h5::open_group(file, group);
+  Handle step = h5::open_dataset(g.get(), "step");
+  Handle time = h5::open_dataset(g.get(), "time");
+  Handle value = h5::open_dataset(g.get(), "value");
+  std::size_t n = samples;
+  for (const Handle* d : {&step, &time, &value}) {
+    n = std::min<std::size_t>(n, h5::extent(d->get()).at(0));
+  }
+  TimeSeries s;
+  s.step = h5::read_vector<std::int64_t>(step.get(), 0, n);
+  s.time = h5::read_vector<double>(time.get(), 0, n);
+  const auto v = h5::read_vector<Value>(value.get(), 0, n);
+  s.value.assign(v.begin(), v.end());
+  return s;
+}
+
+}  // namespace
+
 TimeSeries H5mdReader::kinetic_energy() const {
   const Impl& m = *impl_;
-  return guarded(m.path, [&] {
-    Handle g = h5::open_group(m.file.get(), lay::kKineticEnergy);
-    Handle step = h5::open_dataset(g.get(), "step");
-    Handle time = h5::open_dataset(g.get(), "time");
-    Handle value = h5::open_dataset(g.get(), "value");
-    std::size_t n = m.n_ke;
-    for (const Handle* d : {&step, &time, &value}) {
-      n = std::min<std::size_t>(n, h5::extent(d->get()).at(0));
-    }
-    TimeSeries s;
-    s.step = h5::read_vector<std::int64_t>(step.get(), 0, n);
-    s.time = h5::read_vector<double>(time.get(), 0, n);
-    s.value = h5::read_vector<double>(value.get(), 0, n);
-    return s;
-  });
+  return guarded(m.path, [&] { return read_time_series<double>(m.file.get(), lay::kKineticEnergy, m.n_ke); });
 }
 
 std::optional<TimeSeries> H5mdReader::drain_crossings() const {
   const Impl& m = *impl_;
   return guarded(m.path, [&]() -> std::optional<TimeSeries> {
     if (!h5::exists(m.file.get(), lay::kDrainCrossings)) return std::nullopt;
-    Handle g = h5::open_group(m.file.get(), lay::kDrainCrossings);
-    Handle step = h5::open_dataset(g.get(), "step");
-    Handle time = h5::open_dataset(g.get(), "time");
-    Handle value = h5::open_dataset(g.get(), "value");
-    std::size_t n = m.n_ke;
-    for (const Handle* d : {&step, &time, &value}) {
-      n = std::min<std::size_t>(n, h5::extent(d->get()).at(0));
-    }
-    TimeSeries s;
-    s.step = h5::read_vector<std::int64_t>(step.get(), 0, n);
-    s.time = h5::read_vector<double>(time.get(), 0, n);
-    const auto count = h5::read_vector<std::int64_t>(value.get(), 0, n);
-    s.value.assign(count.begin(), count.end());
-    return s;
+    return read_time_series<std::int64_t>(m.file.get(), lay::kDrainCrossings, m.n_ke);
   });
 }
 
