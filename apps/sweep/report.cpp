@@ -239,7 +239,7 @@ struct Point {
   // (instants.csv), and the τ between those instants; NaN without that column.
   double fallen_first = NAN, fallen_last = NAN, fallen_span = NAN;
   // The same for the trajectory's count of drain-plane crossings; NaN where
-  // instants.csv has no such column (a trajectory older than format 1.1).
+  // instants.csv lacks it for part of the window (format 1.0 segments).
   double crossings_first = NAN, crossings_last = NAN, crossings_span = NAN;
 };
 
@@ -305,7 +305,11 @@ std::vector<Point> points_of(const std::vector<CaseResult>& results, std::option
         p.fallen_last = fallen.value.back();
         p.fallen_span = fallen.time.back() - fallen.time.front();
       }
-      if (const auto crossed = table.series("drain_crossings"); !crossed.value.empty()) {
+      // Only a count over the whole window: merged with segments written
+      // before format 1.1, the column starts late.
+      if (const auto crossed = table.series("drain_crossings"); !crossed.value.empty() &&
+                                                                crossed.time.front() == table.time.front() &&
+                                                                crossed.time.back() == table.time.back()) {
         p.crossings_first = crossed.value.front();
         p.crossings_last = crossed.value.back();
         p.crossings_span = crossed.time.back() - crossed.time.front();

@@ -1032,8 +1032,10 @@ TEST(Sweep, FallenLubricantGetsAColumnOnlyWhenSomethingFell) {
 }
 
 // Rewrites the `column` of an instants.csv so it ramps linearly from `first`
-// at its first row to `last` at its last.
-void ramp_column(const fs::path& instants, const std::string& column, double first, double last) {
+// at its first row to `last` at its last; its first `blank` rows are then
+// emptied (a column that starts late).
+void ramp_column(const fs::path& instants, const std::string& column, double first, double last,
+                 std::size_t blank = 0) {
   std::istringstream text(read_text(instants));
   std::string header, line, cell;
   std::getline(text, header);
@@ -1050,7 +1052,8 @@ void ramp_column(const fs::path& instants, const std::string& column, double fir
   std::ofstream out(instants);
   out << header << "\n";
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    rows[k].at(col) = std::to_string(first + (last - first) * static_cast<double>(k) / (rows.size() - 1));
+    rows[k].at(col) =
+        k < blank ? "" : std::to_string(first + (last - first) * static_cast<double>(k) / (rows.size() - 1));
     for (std::size_t c = 0; c < rows[k].size(); ++c) out << (c ? "," : "") << rows[k][c];
     out << "\n";
   }
@@ -1114,11 +1117,17 @@ TEST(Sweep, ARecyclingCaseSaysHowMuchPassedThroughTheBed) {
 
   ramp_column(instants, "drain_crossings", 0, 60);
   ASSERT_EQ(sweep(args, dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
-  const std::string md = read_text(out / "report.md");
+  std::string md = read_text(out / "report.md");
   EXPECT_NE(md.find("**Recycled:** N_r = 10 returns 60 particles over its window ("), std::string::npos)
       << md;
   EXPECT_NE(md.find(" per τ, 25 % of its lubricant)"), std::string::npos) << md;
   EXPECT_EQ(md.find("**Draining:**"), std::string::npos) << "nothing is lost";
+
+  // A count that covers only part of the window (older segments merged in) is not quoted.
+  ramp_column(instants, "drain_crossings", 0, 60, 1);
+  ASSERT_EQ(sweep(args, dir / "log3.txt"), 0) << read_text(dir / "log3.txt");
+  md = read_text(out / "report.md");
+  EXPECT_EQ(md.find("**Recycled:**"), std::string::npos) << md;
 }
 
 // --liggghts: decks settled in our engine, run by LIGGGHTS under mpirun
