@@ -1,5 +1,7 @@
 #include "sim/engine.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iterator>
@@ -646,8 +648,27 @@ void Engine::compute_forces(bool second_half_kick) {
     } else {
       pair_pass_rolling_or_not<NormalModel::kHertzStiffness, TangentialModel::kLammps>(worst);
     }
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+    // A contiguous run of particles per thread holding an equal share of the
+    // work (incident pairs, plus one per particle for its own cost): the
+    // static split's locality without its imbalance. No sum depends on it.
+    const auto share = [&](int t) {
+      if (t == 0) return std::ptrdiff_t{0};
+      const auto T = static_cast<std::uint64_t>(omp_get_num_threads());
+      if (static_cast<std::uint64_t>(t) == T) return n;
+      const std::uint64_t goal =
+          (inc_off[n] + static_cast<std::uint64_t>(n)) * static_cast<std::uint64_t>(t) / T;
+      std::ptrdiff_t lo = 0, hi = n;  // first k with inc_off[k] + k >= goal
+      while (lo < hi) {
+        const std::ptrdiff_t mid = lo + (hi - lo) / 2;
+        if (inc_off[mid] + static_cast<std::uint64_t>(mid) < goal)
+          lo = mid + 1;
+        else
+          hi = mid;
+      }
+      return lo;
+    };
+    const std::ptrdiff_t k_end = share(omp_get_thread_num() + 1);
+    for (std::ptrdiff_t k = share(omp_get_thread_num()); k < k_end; ++k) {
       if (inv_m[k] == 0.0) {
         out_fx[k] = out_fy[k] = out_fz[k] = out_tx[k] = out_ty[k] = out_tz[k] = 0.0;
         continue;
