@@ -1271,6 +1271,8 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
     };
     double window_lo = INFINITY, window_hi = -INFINITY, instants_lo = INFINITY, instants_hi = -INFINITY,
            travel_lo = INFINITY, travel_hi = -INFINITY, wall = 0;
+    std::size_t runs = 0, runs_without_machine = 0;
+    std::vector<std::string> machines;
     for (const auto& r : results) {
       const double w =
           number_at(r.summary, {"window", "to_time"}) - number_at(r.summary, {"window", "from_time"});
@@ -1280,7 +1282,11 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
       instants_hi = std::max(instants_hi, number_at(r.summary, {"instants"}));
       travel_lo = std::min(travel_lo, number_at(r.summary, {"window", "travel_d_p"}));
       travel_hi = std::max(travel_hi, number_at(r.summary, {"window", "travel_d_p"}));
-      wall += or_zero(number_at(r.case_info, {"run", "wall_seconds"}));
+      wall += r.wall_seconds;
+      runs += r.runs;
+      runs_without_machine += r.runs_without_machine;
+      for (const auto& m : r.machines)
+        if (std::find(machines.begin(), machines.end(), m) == machines.end()) machines.push_back(m);
     }
     const auto range = [](double lo, double hi) {
       return lo == hi ? fmt(lo, 4) : fmt(lo, 4) + " – " + fmt(hi, 4);
@@ -1320,10 +1326,19 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
                               results.front().summary.find("format")->as_string() == "liggghts-dump"
                           ? "LIGGGHTS (exported decks, dumps ingested)"
                           : "powderflow"});
+    // A carried case ran in many pieces (sessions, machines): all of them count.
     t.rows.push_back({"wall time of the runs", "–",
-                      wall > 0 ? fmt(wall, 4) + " s (sum over " + (interim ? "the finished cases" : "cases") +
-                                     ", as recorded by the sweep)"
-                               : "not recorded"});
+                      wall > 0
+                          ? fmt(wall, 4) + " s = " + fmt(wall / 3600, 3) + " h (sum over " +
+                                std::to_string(runs) + " runs of " +
+                                (interim ? "the cases so far" : "the cases") + ", as recorded by the sweep)"
+                          : "not recorded"});
+    std::string machine_list;
+    for (const auto& m : machines) machine_list += (machine_list.empty() ? "" : "; ") + m;
+    if (runs_without_machine > 0)
+      machine_list += (machine_list.empty() ? "" : "; ") + std::string("not recorded for ") +
+                      std::to_string(runs_without_machine) + " of " + std::to_string(runs) + " runs";
+    t.rows.push_back({"machine", "–", machine_list.empty() ? "not recorded" : machine_list});
     table(std::move(t));
   }
 

@@ -135,6 +135,41 @@ std::string segment_name(std::int64_t first_step) {
   return name;
 }
 
+// case/carry/wall.json: every run of a carried case (its wall time, the span of
+// flow it ran and where), so the report can give the case's wall time, not only
+// its last run's. A run killed at once (SIGKILL, a lost machine) is not in it.
+fs::path wall_record(const Case& c) { return c.dir / "carry" / "wall.json"; }
+
+std::string machine_text() {
+  std::string cpu = "unknown CPU";
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("model name", 0) != 0 || line.find(':') == std::string::npos) continue;
+    cpu = line.substr(line.find(':') + 1);
+    cpu.erase(0, cpu.find_first_not_of(" \t"));
+    break;
+  }
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+}
+
+void record_run(const Case& c, double from_time, double to_time, double seconds, int threads, int jobs,
+                const std::string& ended) {
+  const fs::path path = wall_record(c), partial = path.string() + ".partial";
+  io::Json record = fs::exists(path) ? io::Json::parse(read_text(path), path.string()) : io::Json::object();
+  io::Json run = io::Json::object();
+  run["ended"] = ended + " " + utc_now();
+  run["from_time"] = from_time;
+  run["to_time"] = to_time;
+  run["wall_seconds"] = seconds;
+  run["threads"] = threads;
+  run["jobs"] = jobs;
+  run["machine"] = machine_text();
+  record["runs"].push_back(std::move(run));
+  fs::create_directories(path.parent_path());
+  write_text(partial, record.dump());
+  fs::rename(partial, path);  // a kill while writing leaves the old record whole
+}
+
 bool analysed(const Case& c) {
   return fs::exists(c.dir / "analysis" / "summary.json") && fs::exists(c.dir / "case.json");
 }
@@ -521,6 +556,7 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
     options.progress = progress_printer(name);
     options.stop = stop;
     const auto t0 = std::chrono::steady_clock::now();
+    double t_start = before.last_time;
     sim::RunSummary s;
     // The case's length, not the stored one: a longer window lengthens the run.
     const std::vector<std::string> run_length = {"run.duration=" + number_text(c.scene.duration),
@@ -537,25 +573,35 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
       const double t_checkpoint = io::H5mdReader(traj.string()).read_checkpoint().frame.time;
       log_line(plan.out, name + ": continuing from its checkpoint (t = " + number_text(t_checkpoint) +
                              " tau; frames written to t = " + number_text(before.last_time) + " tau)");
+      t_start = t_checkpoint;
       options.restart_overrides = run_length;
       s = sim::continue_chute(traj.string(), options);
       run["action"] = "continued";
     } else {
       log_line(plan.out, name + ": running");
+      t_start = 0.0;
       options.overwrite = true;  // a missing file, or one killed before its first checkpoint
       s = sim::run_chute(c.scene, options);
       run["action"] = "ran";
     }
+    const double seconds = seconds_since(t0);
     if (s.stopped) {
+      // Parked next (run_cases) from the checkpoint the stop wrote: the record goes with it.
+      if (inspect_trajectory(traj, c.scene).state == TrajectoryState::kContinuable)
+        record_run(c, t_start, s.final_time, seconds, threads, jobs, "stopped");
       log_line(plan.out, name + ": stopped at t = " + number_text(s.final_time) + " tau after " +
-                             number_text(std::round(seconds_since(t0))) + " s");
+                             number_text(std::round(seconds)) + " s");
       return false;
     }
-    run["wall_seconds"] = seconds_since(t0);
+    if (fs::exists(c.dir / "carry")) {
+      record_run(c, t_start, s.final_time, seconds, threads, jobs, "finished");
+    }
+    run["wall_seconds"] = seconds;
+    run["machine"] = machine_text();
     run["particle_steps_per_second"] = s.particle_steps_per_second;
     run["settle_steps"] = s.settle_steps;
     run["flow_steps"] = s.flow_steps;
-    log_line(plan.out, name + ": run finished in " + number_text(std::round(seconds_since(t0))) + " s");
+    log_line(plan.out, name + ": run finished in " + number_text(std::round(seconds)) + " s");
   } else {
     run["action"] = "trajectory already complete";
   }
@@ -1064,6 +1110,42 @@ void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
   }
 }
 
+namespace {
+
+void read_wall(const Case& c, CaseResult& r) {
+  if (!fs::exists(wall_record(c))) {
+    if (const io::Json* run = r.case_info.find("run")) {
+      if (const io::Json* w = run->find("wall_seconds"); w && w->is_number()) {
+        r.wall_seconds = w->as_number();
+        r.runs = 1;
+      }
+      if (const io::Json* m = run->find("machine"); m && m->is_string())
+        r.machines.push_back(m->as_string());
+      else if (r.runs > 0)
+        r.runs_without_machine = 1;
+    }
+    return;
+  }
+  const io::Json record = io::Json::parse(read_text(wall_record(c)), wall_record(c).string());
+  const io::Json* runs = record.find("runs");
+  if (runs == nullptr || !runs->is_array())
+    throw std::runtime_error(wall_record(c).string() + ": expected an array \"runs\"");
+  for (const io::Json& run : runs->as_array()) {
+    const io::Json* w = run.find("wall_seconds");
+    if (w == nullptr || !w->is_number())
+      throw std::runtime_error(wall_record(c).string() + ": a run without a number \"wall_seconds\"");
+    r.wall_seconds += w->as_number();
+    ++r.runs;
+    const io::Json* m = run.find("machine");
+    if (m == nullptr || !m->is_string())
+      ++r.runs_without_machine;  // backfilled from sweep.log (scripts/wall_from_log.py)
+    else if (std::find(r.machines.begin(), r.machines.end(), m->as_string()) == r.machines.end())
+      r.machines.push_back(m->as_string());
+  }
+}
+
+}  // namespace
+
 CaseResult load_result(const Case& c) {
   const fs::path summary = c.dir / "analysis" / "summary.json", info = c.dir / "case.json";
   if (!fs::exists(summary) || !fs::exists(info)) {
@@ -1077,6 +1159,7 @@ CaseResult load_result(const Case& c) {
   const io::Json* w = r.case_info.find("window");
   const io::Json* steady = w ? w->find("steady") : nullptr;
   r.steady = steady && steady->is_bool() && steady->as_bool();
+  read_wall(c, r);
   return r;
 }
 
@@ -1157,6 +1240,7 @@ std::vector<CaseResult> interim_results(const std::vector<Case>& cases, const fs
     r.case_info["run"]["action"] = std::string("interim: carried segments merged");
     r.case_info["window"]["steady"] = r.steady;
     r.case_info["window"]["rule"] = std::string("recorded steady state (carried segments)");
+    read_wall(c, r);
     results.push_back(std::move(r));
   }
   return results;

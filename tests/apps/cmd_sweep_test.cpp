@@ -116,6 +116,7 @@ bool wait_for_frames(const fs::path& traj, std::size_t frames, const std::functi
 }
 
 const std::string kCase0 = "case_lubricant.number_ratio=0";
+const std::string kCase10 = "case_lubricant.number_ratio=10";
 const std::string kCase100 = "case_lubricant.number_ratio=100";
 
 // One uninterrupted tiny sweep shared by the tests that read it. ctest runs
@@ -632,6 +633,32 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
             std::string::npos)
       << read_text(dir / "second.txt");
   EXPECT_TRUE(fs::exists(out / "report.md"));
+  // Both runs of the carried case are in its record, and the report's wall time is every run's.
+  const io::Json record = io::Json::parse(read_text(out / kCase0 / "carry" / "wall.json"), "wall.json");
+  ASSERT_EQ(record.find("runs")->as_array().size(), 2u) << record.dump();
+  const io::Json &stopped = record.find("runs")->as_array()[0], &resumed = record.find("runs")->as_array()[1];
+  EXPECT_EQ(stopped.find("ended")->as_string().rfind("stopped ", 0), 0u);
+  EXPECT_EQ(resumed.find("ended")->as_string().rfind("finished ", 0), 0u);
+  EXPECT_EQ(at(stopped, {"from_time"}), 0.0);
+  EXPECT_EQ(at(stopped, {"to_time"}), t_stop);
+  EXPECT_EQ(at(resumed, {"from_time"}), t_stop);
+  EXPECT_NEAR(at(stopped, {"wall_seconds"}), seconds, 0.5) << "sweep.log rounds to whole seconds";
+  const double last_run = at(io::Json::parse(read_text(out / kCase0 / "case.json"), "case.json"),
+                             {"run", "wall_seconds"}),
+               other_case = at(io::Json::parse(read_text(out / kCase10 / "case.json"), "case.json"),
+                               {"run", "wall_seconds"});
+  EXPECT_EQ(at(resumed, {"wall_seconds"}), last_run);
+  const std::string report = read_text(out / "report.md");
+  const auto row = report.find("| wall time of the runs | – | ");
+  ASSERT_NE(row, std::string::npos) << report;
+  double reported = 0;
+  ASSERT_EQ(std::sscanf(report.c_str() + row, "| wall time of the runs | – | %lf s", &reported), 1);
+  EXPECT_NEAR(reported, at(stopped, {"wall_seconds"}) + last_run + other_case, 1e-3 * reported);
+  EXPECT_NE(report.find("(sum over 3 runs of the cases, as recorded by the sweep)", row), std::string::npos)
+      << report.substr(row, 200);
+  EXPECT_NE(report.find("| machine | – | " + stopped.find("machine")->as_string() + " |"), std::string::npos)
+      << report.substr(row, 300);
+  EXPECT_NE(stopped.find("machine")->as_string().find(" hardware threads"), std::string::npos);
   ASSERT_EQ(sweep(w.base + " --out " + (dir / "once").string() + " --set run.duration=1000" + window.str(),
                   dir / "third.txt"),
             0)
