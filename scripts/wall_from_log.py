@@ -40,7 +40,7 @@ def runs_from_log(log_path):
         if not m:
             continue
         when, case, what = m.groups()
-        where = f"{log_path}:{number}"
+        where = f"{log_path.name}:{number}"
         if what == "running" or what.startswith("continuing from"):
             t = START_T.search(what)
             open_run[case] = {"from_time": float(t.group(1)) if t else 0.0, "start": when, "line": where}
@@ -60,7 +60,7 @@ def runs_from_log(log_path):
                           ended="killed; parked " + when + " (timed to the park: an upper bound)")
         else:
             continue
-        record["source"] = f"sweep.log, {run['line']} to line {number}"
+        record["source"] = f"{run['line']} to line {number}"
         runs.setdefault(case, []).append(record)
         del open_run[case]
     return runs, open_run
@@ -74,7 +74,7 @@ def main(argv):
     if not log.is_file():
         sys.exit(f"{log}: no such file (expected a sweep folder)")
     runs, still_open = runs_from_log(log)
-    for case in sorted(runs):
+    for case in sorted(runs, key=lambda c: (len(c), c)):
         total = sum(r["wall_seconds"] for r in runs[case])
         print(f"{case}: {len(runs[case])} runs, {total:.0f} s = {total / 3600:.2f} h")
         if "--write" not in argv:
