@@ -170,6 +170,38 @@ void record_run(const Case& c, double from_time, double to_time, double seconds,
   fs::rename(partial, path);  // a kill while writing leaves the old record whole
 }
 
+void read_wall(const Case& c, CaseResult& r) {
+  if (!fs::exists(wall_record(c))) {
+    if (const io::Json* run = r.case_info.find("run")) {
+      if (const io::Json* w = run->find("wall_seconds"); w && w->is_number()) {
+        r.wall_seconds = w->as_number();
+        r.runs = 1;
+      }
+      if (const io::Json* m = run->find("machine"); m && m->is_string())
+        r.machines.push_back(m->as_string());
+      else if (r.runs > 0)
+        r.runs_without_machine = 1;
+    }
+    return;
+  }
+  const io::Json record = io::Json::parse(read_text(wall_record(c)), wall_record(c).string());
+  const io::Json* runs = record.find("runs");
+  if (runs == nullptr || !runs->is_array())
+    throw std::runtime_error(wall_record(c).string() + ": expected an array \"runs\"");
+  for (const io::Json& run : runs->as_array()) {
+    const io::Json* w = run.find("wall_seconds");
+    if (w == nullptr || !w->is_number())
+      throw std::runtime_error(wall_record(c).string() + ": a run without a number \"wall_seconds\"");
+    r.wall_seconds += w->as_number();
+    ++r.runs;
+    const io::Json* m = run.find("machine");
+    if (m == nullptr || !m->is_string())
+      ++r.runs_without_machine;  // backfilled from sweep.log (scripts/wall_from_log.py)
+    else if (std::find(r.machines.begin(), r.machines.end(), m->as_string()) == r.machines.end())
+      r.machines.push_back(m->as_string());
+  }
+}
+
 bool analysed(const Case& c) {
   return fs::exists(c.dir / "analysis" / "summary.json") && fs::exists(c.dir / "case.json");
 }
@@ -977,6 +1009,13 @@ void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream
     out << "  " << c.dir.filename().string() << ": " << state << "\n";
     try {
       if (const auto to_go = remaining_text(plan, c)) out << "      " << *to_go << "\n";
+      if (fs::exists(wall_record(c))) {
+        CaseResult runs;
+        read_wall(c, runs);
+        out << "      wall time of its recorded runs (carry/wall.json): "
+            << short_number(runs.wall_seconds / 3600, 3) << " h over " << runs.runs
+            << (runs.runs == 1 ? " run\n" : " runs\n");
+      }
     } catch (const std::exception&) {
       // Unreadable files: the state line above already says what is wrong.
     }
@@ -1109,42 +1148,6 @@ void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
     log_line(plan.out, name + ": LIGGGHTS dump analysed");
   }
 }
-
-namespace {
-
-void read_wall(const Case& c, CaseResult& r) {
-  if (!fs::exists(wall_record(c))) {
-    if (const io::Json* run = r.case_info.find("run")) {
-      if (const io::Json* w = run->find("wall_seconds"); w && w->is_number()) {
-        r.wall_seconds = w->as_number();
-        r.runs = 1;
-      }
-      if (const io::Json* m = run->find("machine"); m && m->is_string())
-        r.machines.push_back(m->as_string());
-      else if (r.runs > 0)
-        r.runs_without_machine = 1;
-    }
-    return;
-  }
-  const io::Json record = io::Json::parse(read_text(wall_record(c)), wall_record(c).string());
-  const io::Json* runs = record.find("runs");
-  if (runs == nullptr || !runs->is_array())
-    throw std::runtime_error(wall_record(c).string() + ": expected an array \"runs\"");
-  for (const io::Json& run : runs->as_array()) {
-    const io::Json* w = run.find("wall_seconds");
-    if (w == nullptr || !w->is_number())
-      throw std::runtime_error(wall_record(c).string() + ": a run without a number \"wall_seconds\"");
-    r.wall_seconds += w->as_number();
-    ++r.runs;
-    const io::Json* m = run.find("machine");
-    if (m == nullptr || !m->is_string())
-      ++r.runs_without_machine;  // backfilled from sweep.log (scripts/wall_from_log.py)
-    else if (std::find(r.machines.begin(), r.machines.end(), m->as_string()) == r.machines.end())
-      r.machines.push_back(m->as_string());
-  }
-}
-
-}  // namespace
 
 CaseResult load_result(const Case& c) {
   const fs::path summary = c.dir / "analysis" / "summary.json", info = c.dir / "case.json";

@@ -591,6 +591,16 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   EXPECT_TRUE(has_segment_analysis);
   ASSERT_EQ(sweep("--status " + out.string(), dir / "status1.txt"), 0) << read_text(dir / "status1.txt");
   const std::string parked = read_text(dir / "status1.txt");
+  const io::Json first_record =
+      io::Json::parse(read_text(out / kCase0 / "carry" / "wall.json"), "wall.json after the stop");
+  ASSERT_EQ(first_record.find("runs")->as_array().size(), 1u) << first_record.dump();
+  std::ostringstream first_hours;
+  first_hours.precision(3);
+  first_hours << at(first_record.find("runs")->as_array()[0], {"wall_seconds"}) / 3600;
+  EXPECT_NE(parked.find("      wall time of its recorded runs (carry/wall.json): " + first_hours.str() +
+                        " h over 1 run\n"),
+            std::string::npos)
+      << parked;
   EXPECT_NE(parked.find(kCase0 + ": carried at t = "), std::string::npos) << parked;
   EXPECT_NE(parked.find("(1 segment analysis; the sweep command continues it); steady from"),
             std::string::npos)
@@ -667,6 +677,7 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   const std::string finished = read_text(dir / "status2.txt");
   EXPECT_NE(finished.find(kCase0 + ": finished: run.h5 to t = "), std::string::npos) << finished;
   EXPECT_NE(finished.find("(carried: 2 segment analyses)"), std::string::npos) << finished;
+  EXPECT_NE(finished.find("h over 2 runs\n"), std::string::npos) << finished;
   EXPECT_NE(finished.find("case_lubricant.number_ratio=10: finished: run.h5 to t = "), std::string::npos)
       << finished;
   EXPECT_NE(finished.find("x the first case's"), std::string::npos) << finished;
