@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""Backfill case/carry/wall.json from a sweep folder's sweep.log.
+"""Backfill case/wall.json from a sweep folder's sweep.log.
 
-Sweeps written before the sweep recorded each run of a carried case (session 31)
-have only the last run's wall time in case.json, so their report's "wall time of
-the runs" is too small. This rebuilds the record from the log's start and end lines:
+Sweep folders written before the sweep recorded each run of a case (session 31)
+have only the last run's wall time in case.json, so for a case run in pieces
+(carried across sessions) their report's "wall time of the runs" is too small. This rebuilds the record from the log's start and end lines:
 
   CASE: running | CASE: continuing from ... (t = T tau) ...      a run starts
   CASE: stopped at t = T tau after S s                         ends, S seconds
@@ -12,8 +12,9 @@ the runs" is too small. This rebuilds the record from the log's start and end li
         parked later by --park: timed from the start line to the park line, an upper bound
 
 Usage: scripts/wall_from_log.py SWEEP_DIR [--write]
-Prints each case's runs and total; with --write, writes carry/wall.json for every
-carried case that has none (an existing record is never replaced).
+Prints each case's runs and total; with --write, writes wall.json for every case
+that has none (an existing record is never replaced). Run it before an older folder
+is continued by the current binary, which appends to wall.json.
 """
 import json
 import pathlib
@@ -79,9 +80,9 @@ def main(argv):
         print(f"{case}: {len(runs[case])} runs, {total:.0f} s = {total / 3600:.2f} h")
         if "--write" not in argv:
             continue
-        target = folder / case / "carry" / "wall.json"
+        target = folder / case / "wall.json"
         if not target.parent.is_dir():
-            print(f"  {case}/carry: none (not a carried case): case.json has its one run")
+            print(f"  {case}: no such folder")
         elif target.exists():
             print(f"  {target}: kept (already recorded)")
         else:

@@ -135,10 +135,67 @@ std::string segment_name(std::int64_t first_step) {
   return name;
 }
 
-// case/carry/wall.json: every run of a carried case (its wall time, the span of
-// flow it ran and where), so the report can give the case's wall time, not only
-// its last run's. A run killed at once (SIGKILL, a lost machine) is not in it.
-fs::path wall_record(const Case& c) { return c.dir / "carry" / "wall.json"; }
+// One stretch of a case's run as sweep.log records it: its start line
+// ("running", "continuing from … (t = X tau") and, if it was stopped, its
+// "stopped at t = T tau after S s" line. A run with neither that nor a "run
+// finished" line was killed at once, or is still running.
+struct LoggedRun {
+  std::time_t started = 0;
+  double from_time = 0.0;  // tau of flow at the start; a fresh run starts with the filling
+  bool with_filling = false;
+  std::optional<double> to_time, seconds;  // from the stop line
+  bool ended = false;                      // a stop or finish line
+};
+
+std::optional<std::time_t> parse_utc(const std::string& text) {
+  std::tm tm{};
+  if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
+                  &tm.tm_min, &tm.tm_sec) != 6)
+    return std::nullopt;
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  return timegm(&tm);
+}
+
+// The case's last run in the log (a failure ends it), or none.
+std::optional<LoggedRun> last_logged_run(const fs::path& log, const std::string& name) {
+  std::ifstream in(log);
+  std::optional<LoggedRun> last;
+  const std::string tag = " " + name + ": ";
+  for (std::string line; std::getline(in, line);) {
+    const auto at = line.find(tag);
+    if (at == std::string::npos) continue;
+    const auto started = parse_utc(line.substr(0, at));
+    if (!started) continue;
+    const std::string what = line.substr(at + tag.size());
+    if (what == "running") {
+      last = LoggedRun{*started, 0.0, true, std::nullopt, std::nullopt, false};
+    } else if (what.rfind("continuing from ", 0) == 0) {
+      double from = 0.0;
+      const auto t = what.find("(t = ");
+      if (t == std::string::npos || std::sscanf(what.c_str() + t, "(t = %lf", &from) != 1) continue;
+      last = LoggedRun{*started, from, false, std::nullopt, std::nullopt, false};
+    } else if (what.rfind("stopped at t = ", 0) == 0 && last) {
+      double to = 0.0, seconds = 0.0;
+      if (std::sscanf(what.c_str(), "stopped at t = %lf tau after %lf s", &to, &seconds) == 2) {
+        last->to_time = to;
+        last->seconds = seconds;
+        last->ended = true;
+      }
+    } else if (what.rfind("run finished in ", 0) == 0 && last) {
+      last->ended = true;
+    } else if (what.rfind("failed", 0) == 0) {
+      last.reset();
+    }
+  }
+  return last;
+}
+
+// case/wall.json: every run of the case (its wall time, the span of flow it ran
+// and where), so the report can give the case's wall time, not only its last
+// run's (a carried case runs in many pieces). A run killed at once is recorded
+// when the case is next parked or run here (record_killed_run).
+fs::path wall_record(const Case& c) { return c.dir / "wall.json"; }
 
 std::string machine_text() {
   std::string cpu = "unknown CPU";
@@ -161,13 +218,29 @@ void record_run(const Case& c, double from_time, double to_time, double seconds,
   run["from_time"] = from_time;
   run["to_time"] = to_time;
   run["wall_seconds"] = seconds;
-  run["threads"] = threads;
-  run["jobs"] = jobs;
+  if (threads > 0) run["threads"] = threads;
+  if (jobs > 0) run["jobs"] = jobs;
   run["machine"] = machine_text();
   record["runs"].push_back(std::move(run));
   fs::create_directories(path.parent_path());
   write_text(partial, record.dump());
   fs::rename(partial, path);  // a kill while writing leaves the old record whole
+}
+
+// The case's last run in sweep.log has no stop or finish line, and its run.h5 is
+// here: it was killed at once (SIGKILL, a session cut off). It ran from its start
+// line to run.h5's last write; recorded once, since the caller next starts or parks.
+void record_killed_run(const Plan& plan, const Case& c, const fs::path& traj) {
+  const auto logged = last_logged_run(plan.out / "sweep.log", c.dir.filename().string());
+  struct stat st {};
+  if (!logged || logged->ended || stat(traj.c_str(), &st) != 0) return;
+  const TrajectoryInfo info = inspect_trajectory(traj, c.scene);
+  if (info.state != TrajectoryState::kContinuable && info.state != TrajectoryState::kComplete) return;
+  record_run(c, logged->from_time, info.last_time, std::max(0.0, std::difftime(st.st_mtime, logged->started)),
+             0, 0, "killed (timed from its sweep.log start line to run.h5's last write), recorded");
+  log_line(plan.out, c.dir.filename().string() +
+                         ": its last run was killed without a stop line: recorded in " +
+                         "wall.json up to run.h5's last write (t = " + number_text(info.last_time) + " tau)");
 }
 
 void read_wall(const Case& c, CaseResult& r) {
@@ -196,7 +269,7 @@ void read_wall(const Case& c, CaseResult& r) {
     ++r.runs;
     const io::Json* m = run.find("machine");
     if (m == nullptr || !m->is_string())
-      ++r.runs_without_machine;  // backfilled from sweep.log (scripts/wall_from_log.py)
+      ++r.runs_without_machine;  // killed, or backfilled from sweep.log (scripts/wall_from_log.py)
     else if (std::find(r.machines.begin(), r.machines.end(), m->as_string()) == r.machines.end())
       r.machines.push_back(m->as_string());
   }
@@ -535,6 +608,7 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
   write_text(c.dir / "scene.ini", io::to_ini(c.scene));
   const fs::path traj = c.dir / "run.h5";
   TrajectoryInfo before = inspect_trajectory(traj, c.scene);
+  record_killed_run(plan, c, traj);
   if (before.state == TrajectoryState::kComplete && analysed(c)) {
     log_line(plan.out, name + ": skipped (finished: trajectory complete, analysis present)");
     return true;
@@ -618,16 +692,12 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
     }
     const double seconds = seconds_since(t0);
     if (s.stopped) {
-      // Parked next (run_cases) from the checkpoint the stop wrote: the record goes with it.
-      if (inspect_trajectory(traj, c.scene).state == TrajectoryState::kContinuable)
-        record_run(c, t_start, s.final_time, seconds, threads, jobs, "stopped");
+      record_run(c, t_start, s.final_time, seconds, threads, jobs, "stopped");
       log_line(plan.out, name + ": stopped at t = " + number_text(s.final_time) + " tau after " +
                              number_text(std::round(seconds)) + " s");
       return false;
     }
-    if (fs::exists(c.dir / "carry")) {
-      record_run(c, t_start, s.final_time, seconds, threads, jobs, "finished");
-    }
+    record_run(c, t_start, s.final_time, seconds, threads, jobs, "finished");
     run["wall_seconds"] = seconds;
     run["machine"] = machine_text();
     run["particle_steps_per_second"] = s.particle_steps_per_second;
@@ -778,6 +848,7 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
         first_step = reader.steps().front();
       }
     }
+    record_killed_run(plan, c, traj);
     fs::create_directories(c.dir / "carry");
     write_text(c.dir / "scene.ini", io::to_ini(c.scene));
     // Only frames of the averaging window are worth carrying as an analysis.
@@ -867,57 +938,6 @@ std::string case_state(const Case& c) {
 double run_end(const io::Scene& scene, std::optional<double> steady) {
   if (steady && scene.after_steady > 0.0) return std::min(scene.duration, *steady + scene.after_steady);
   return scene.duration;
-}
-
-// One stretch of a case's run as sweep.log records it: its start line
-// ("running", "continuing from … (t = X tau") and, if it was stopped, its
-// "stopped at t = T tau after S s" line.
-struct LoggedRun {
-  std::time_t started = 0;
-  double from_time = 0.0;  // tau of flow at the start; a fresh run starts with the filling
-  bool with_filling = false;
-  std::optional<double> to_time, seconds;
-};
-
-std::optional<std::time_t> parse_utc(const std::string& text) {
-  std::tm tm{};
-  if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
-                  &tm.tm_min, &tm.tm_sec) != 6)
-    return std::nullopt;
-  tm.tm_year -= 1900;
-  tm.tm_mon -= 1;
-  return timegm(&tm);
-}
-
-// The case's last run in the log (a failure ends it), or none.
-std::optional<LoggedRun> last_logged_run(const fs::path& log, const std::string& name) {
-  std::ifstream in(log);
-  std::optional<LoggedRun> last;
-  const std::string tag = " " + name + ": ";
-  for (std::string line; std::getline(in, line);) {
-    const auto at = line.find(tag);
-    if (at == std::string::npos) continue;
-    const auto started = parse_utc(line.substr(0, at));
-    if (!started) continue;
-    const std::string what = line.substr(at + tag.size());
-    if (what == "running") {
-      last = LoggedRun{*started, 0.0, true, std::nullopt, std::nullopt};
-    } else if (what.rfind("continuing from ", 0) == 0) {
-      double from = 0.0;
-      const auto t = what.find("(t = ");
-      if (t == std::string::npos || std::sscanf(what.c_str() + t, "(t = %lf", &from) != 1) continue;
-      last = LoggedRun{*started, from, false, std::nullopt, std::nullopt};
-    } else if (what.rfind("stopped at t = ", 0) == 0 && last) {
-      double to = 0.0, seconds = 0.0;
-      if (std::sscanf(what.c_str(), "stopped at t = %lf tau after %lf s", &to, &seconds) == 2) {
-        last->to_time = to;
-        last->seconds = seconds;
-      }
-    } else if (what.rfind("failed", 0) == 0) {
-      last.reset();
-    }
-  }
-  return last;
 }
 
 std::string duration_text(double seconds) {
@@ -1012,7 +1032,7 @@ void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream
       if (fs::exists(wall_record(c))) {
         CaseResult runs;
         read_wall(c, runs);
-        out << "      wall time of its recorded runs (carry/wall.json): "
+        out << "      wall time of its recorded runs (wall.json): "
             << short_number(runs.wall_seconds / 3600, 3) << " h over " << runs.runs
             << (runs.runs == 1 ? " run\n" : " runs\n");
       }

@@ -118,7 +118,7 @@ struct CaseResult {
   io::Json case_info;                  // case.json
   bool steady = false;                 // false: averaged over the last half of the run
   std::string interim;                 // unfinished (an interim report): where it stands; else empty
-  // Every recorded run of the case (case/carry/wall.json, else case.json's one run).
+  // Every recorded run of the case (case/wall.json, else case.json's one run).
   double wall_seconds = 0.0;
   std::size_t runs = 0;
   std::vector<std::string> machines;  // as recorded, each once

@@ -592,12 +592,12 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   ASSERT_EQ(sweep("--status " + out.string(), dir / "status1.txt"), 0) << read_text(dir / "status1.txt");
   const std::string parked = read_text(dir / "status1.txt");
   const io::Json first_record =
-      io::Json::parse(read_text(out / kCase0 / "carry" / "wall.json"), "wall.json after the stop");
+      io::Json::parse(read_text(out / kCase0 / "wall.json"), "wall.json after the stop");
   ASSERT_EQ(first_record.find("runs")->as_array().size(), 1u) << first_record.dump();
   std::ostringstream first_hours;
   first_hours.precision(3);
   first_hours << at(first_record.find("runs")->as_array()[0], {"wall_seconds"}) / 3600;
-  EXPECT_NE(parked.find("      wall time of its recorded runs (carry/wall.json): " + first_hours.str() +
+  EXPECT_NE(parked.find("      wall time of its recorded runs (wall.json): " + first_hours.str() +
                         " h over 1 run\n"),
             std::string::npos)
       << parked;
@@ -644,7 +644,7 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
       << read_text(dir / "second.txt");
   EXPECT_TRUE(fs::exists(out / "report.md"));
   // Both runs of the carried case are in its record, and the report's wall time is every run's.
-  const io::Json record = io::Json::parse(read_text(out / kCase0 / "carry" / "wall.json"), "wall.json");
+  const io::Json record = io::Json::parse(read_text(out / kCase0 / "wall.json"), "wall.json");
   ASSERT_EQ(record.find("runs")->as_array().size(), 2u) << record.dump();
   const io::Json &stopped = record.find("runs")->as_array()[0], &resumed = record.find("runs")->as_array()[1];
   EXPECT_EQ(stopped.find("ended")->as_string().rfind("stopped ", 0), 0u);
@@ -703,6 +703,7 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   ASSERT_EQ(status_, 0);
   const fs::path dir = scratch("resume"), killed = dir / "out";
   const std::string args = kScene + " --vary lubricant.number_ratio=0,100 --out " + killed.string() + kShort;
+  const auto t0 = std::chrono::steady_clock::now();
   const pid_t pid = start_sweep(args, dir / "first.txt");
   ASSERT_GE(pid, 0);
   const bool second_has_checkpoint = wait_for_frames(killed / kCase100 / "run.h5", 3, [&] {
@@ -711,7 +712,10 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
+  const double first_sweep_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(second_has_checkpoint) << read_text(dir / "first.txt");
+  const double t_killed = io::H5mdReader((killed / kCase100 / "run.h5").string()).times().back();
   ASSERT_FALSE(fs::exists(killed / kCase100 / "analysis" / "summary.json"));
   const auto h5_time = fs::last_write_time(killed / kCase0 / "run.h5");
   const auto summary_time = fs::last_write_time(killed / kCase0 / "analysis" / "summary.json");
@@ -720,6 +724,21 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   const std::string log = read_text(killed / "sweep.log");
   EXPECT_NE(log.find(kCase0 + ": skipped (finished"), std::string::npos) << log;
   EXPECT_NE(log.find(kCase100 + ": continuing from its checkpoint"), std::string::npos) << log;
+  // The killed run is recorded, timed to run.h5's last write, before the run that finished it.
+  EXPECT_NE(log.find(kCase100 + ": its last run was killed without a stop line"), std::string::npos) << log;
+  const io::Json record = io::Json::parse(read_text(killed / kCase100 / "wall.json"), "wall.json");
+  ASSERT_EQ(record.find("runs")->as_array().size(), 2u) << record.dump();
+  const io::Json &lost = record.find("runs")->as_array()[0], &rest = record.find("runs")->as_array()[1];
+  EXPECT_EQ(lost.find("ended")->as_string().rfind("killed ", 0), 0u) << record.dump();
+  EXPECT_EQ(at(lost, {"from_time"}), 0.0);
+  EXPECT_EQ(at(lost, {"to_time"}), t_killed);
+  EXPECT_GE(at(lost, {"wall_seconds"}), 0.0);
+  EXPECT_LE(at(lost, {"wall_seconds"}), first_sweep_seconds + 1.0) << "the log's clock has whole seconds";
+  EXPECT_EQ(rest.find("ended")->as_string().rfind("finished ", 0), 0u) << record.dump();
+  EXPECT_LE(at(rest, {"from_time"}), t_killed);
+  const io::Json case0_record = io::Json::parse(read_text(killed / kCase0 / "wall.json"), "wall.json");
+  EXPECT_EQ(case0_record.find("runs")->as_array().size(), 1u)
+      << "the finished case, skipped, not recorded again";
   EXPECT_EQ(fs::last_write_time(killed / kCase0 / "run.h5"), h5_time);
   EXPECT_EQ(fs::last_write_time(killed / kCase0 / "analysis" / "summary.json"), summary_time);
   EXPECT_TRUE(fs::exists(killed / "report.html"));
