@@ -157,6 +157,9 @@ std::optional<std::time_t> parse_utc(const std::string& text) {
   return timegm(&tm);
 }
 
+// The log line that records a killed run (record_killed_run) ends it, so it is recorded once.
+constexpr const char* kKilledRecorded = "killed run recorded in wall.json";
+
 // The case's last run in the log (a failure ends it), or none.
 std::optional<LoggedRun> last_logged_run(const fs::path& log, const std::string& name) {
   std::ifstream in(log);
@@ -182,7 +185,7 @@ std::optional<LoggedRun> last_logged_run(const fs::path& log, const std::string&
         last->seconds = seconds;
         last->ended = true;
       }
-    } else if (what.rfind("run finished in ", 0) == 0 && last) {
+    } else if ((what.rfind("run finished in ", 0) == 0 || what.rfind(kKilledRecorded, 0) == 0) && last) {
       last->ended = true;
     } else if (what.rfind("failed", 0) == 0) {
       last.reset();
@@ -229,7 +232,7 @@ void record_run(const Case& c, double from_time, double to_time, double seconds,
 
 // The case's last run in sweep.log has no stop or finish line, and its run.h5 is
 // here: it was killed at once (SIGKILL, a session cut off). It ran from its start
-// line to run.h5's last write; recorded once, since the caller next starts or parks.
+// line to run.h5's last write.
 void record_killed_run(const Plan& plan, const Case& c, const fs::path& traj) {
   const auto logged = last_logged_run(plan.out / "sweep.log", c.dir.filename().string());
   struct stat st {};
@@ -238,9 +241,9 @@ void record_killed_run(const Plan& plan, const Case& c, const fs::path& traj) {
   if (info.state != TrajectoryState::kContinuable && info.state != TrajectoryState::kComplete) return;
   record_run(c, logged->from_time, info.last_time, std::max(0.0, std::difftime(st.st_mtime, logged->started)),
              0, 0, "killed (timed from its sweep.log start line to run.h5's last write), recorded");
-  log_line(plan.out, c.dir.filename().string() +
-                         ": its last run was killed without a stop line: recorded in " +
-                         "wall.json up to run.h5's last write (t = " + number_text(info.last_time) + " tau)");
+  log_line(plan.out, c.dir.filename().string() + ": " + kKilledRecorded +
+                         " (its start line has no stop line), timed to run.h5's last write (t = " +
+                         number_text(info.last_time) + " tau)");
 }
 
 void read_wall(const Case& c, CaseResult& r) {

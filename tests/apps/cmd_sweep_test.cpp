@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -725,7 +726,7 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   EXPECT_NE(log.find(kCase0 + ": skipped (finished"), std::string::npos) << log;
   EXPECT_NE(log.find(kCase100 + ": continuing from its checkpoint"), std::string::npos) << log;
   // The killed run is recorded, timed to run.h5's last write, before the run that finished it.
-  EXPECT_NE(log.find(kCase100 + ": its last run was killed without a stop line"), std::string::npos) << log;
+  EXPECT_NE(log.find(kCase100 + ": killed run recorded in wall.json"), std::string::npos) << log;
   const io::Json record = io::Json::parse(read_text(killed / kCase100 / "wall.json"), "wall.json");
   ASSERT_EQ(record.find("runs")->as_array().size(), 2u) << record.dump();
   const io::Json &lost = record.find("runs")->as_array()[0], &rest = record.find("runs")->as_array()[1];
@@ -739,6 +740,19 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   const io::Json case0_record = io::Json::parse(read_text(killed / kCase0 / "wall.json"), "wall.json");
   EXPECT_EQ(case0_record.find("runs")->as_array().size(), 1u)
       << "the finished case, skipped, not recorded again";
+  // A run killed just after its trajectory was complete (a start line, no end line) is recorded
+  // once: the record's own log line ends it.
+  {
+    const std::time_t now = std::time(nullptr);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    std::ofstream(killed / "sweep.log", std::ios::app) << stamp << " " << kCase0 << ": running\n";
+  }
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_EQ(sweep(args, dir / ("again" + std::to_string(k) + ".txt")), 0);
+    const io::Json again = io::Json::parse(read_text(killed / kCase0 / "wall.json"), "wall.json");
+    EXPECT_EQ(again.find("runs")->as_array().size(), 2u) << "pass " << k << ": " << again.dump();
+  }
   EXPECT_EQ(fs::last_write_time(killed / kCase0 / "run.h5"), h5_time);
   EXPECT_EQ(fs::last_write_time(killed / kCase0 / "analysis" / "summary.json"), summary_time);
   EXPECT_TRUE(fs::exists(killed / "report.html"));
