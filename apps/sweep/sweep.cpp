@@ -611,6 +611,10 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
   write_text(c.dir / "scene.ini", io::to_ini(c.scene));
   const fs::path traj = c.dir / "run.h5";
   TrajectoryInfo before = inspect_trajectory(traj, c.scene);
+  {  // A bad record is an error now, not after hours of running.
+    CaseResult unused;
+    read_wall(c, unused);
+  }
   record_killed_run(plan, c, traj);
   if (before.state == TrajectoryState::kComplete && analysed(c)) {
     log_line(plan.out, name + ": skipped (finished: trajectory complete, analysis present)");

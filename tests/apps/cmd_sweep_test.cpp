@@ -908,6 +908,26 @@ TEST(SweepArguments, InterimOfAFolderWithNothingAnalysedIsAClearError) {
       << read_text(dir / "log4.txt");
 }
 
+// A case's wall.json that is not a record stops that case before it runs (not after
+// the run, which would be lost to the failure), naming the file and what was expected.
+TEST(SweepArguments, ABadWallRecordIsAClearErrorBeforeTheRun) {
+  const fs::path dir = scratch("wall_bad"), out = dir / "out";
+  const std::string args = kScene + " --vary lubricant.number_ratio=0 --out " + out.string() + kShort;
+  ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
+  const fs::path case_dir = out / kCase0;
+  fs::remove(case_dir / "run.h5");
+  for (const auto& [text, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"{\"runs\": [", "wall.json:1: "},
+           {"{\"runs\": 3}", "wall.json: expected an array \"runs\""},
+           {"{\"runs\": [{\"from_time\": 0}]}", "wall.json: a run without a number \"wall_seconds\""}}) {
+    std::ofstream(case_dir / "wall.json") << text;
+    EXPECT_EQ(sweep(args, dir / "log2.txt"), 1) << text;
+    EXPECT_NE(read_text(dir / "log2.txt").find(expected), std::string::npos) << read_text(dir / "log2.txt");
+    EXPECT_FALSE(fs::exists(case_dir / "run.h5")) << "the case ran although its record is bad";
+    EXPECT_EQ(read_text(case_dir / "wall.json"), text) << "the bad record is left as it was";
+  }
+}
+
 // A case that fails (here its carried checkpoint is not a trajectory) is
 // logged, the other cases still run and are analysed, and the sweep exits 1
 // naming the failed case: one after another and side by side.
