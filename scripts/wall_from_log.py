@@ -3,7 +3,8 @@
 
 Sweep folders written before the sweep recorded each run of a case (session 31)
 have only the last run's wall time in case.json, so for a case run in pieces
-(carried across sessions) their report's "wall time of the runs" is too small. This rebuilds the record from the log's start and end lines:
+(carried across sessions) their report's "wall time of the runs" is too small.
+This rebuilds the record from the log's start and end lines:
 
   CASE: running | CASE: continuing from ... (t = T tau) ...      a run starts
   CASE: stopped at t = T tau after S s                         ends, S seconds
