@@ -1270,9 +1270,8 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
       return lo == hi ? fmt(lo, 6) : fmt(lo, 6) + " – " + fmt(hi, 6);
     };
     double window_lo = INFINITY, window_hi = -INFINITY, instants_lo = INFINITY, instants_hi = -INFINITY,
-           travel_lo = INFINITY, travel_hi = -INFINITY, wall = 0;
-    std::size_t runs = 0, runs_without_machine = 0;
-    std::vector<std::string> machines;
+           travel_lo = INFINITY, travel_hi = -INFINITY;
+    WallRecord wall;
     for (const auto& r : results) {
       const double w =
           number_at(r.summary, {"window", "to_time"}) - number_at(r.summary, {"window", "from_time"});
@@ -1282,11 +1281,7 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
       instants_hi = std::max(instants_hi, number_at(r.summary, {"instants"}));
       travel_lo = std::min(travel_lo, number_at(r.summary, {"window", "travel_d_p"}));
       travel_hi = std::max(travel_hi, number_at(r.summary, {"window", "travel_d_p"}));
-      wall += r.wall_seconds;
-      runs += r.runs;
-      runs_without_machine += r.runs_without_machine;
-      for (const auto& m : r.machines)
-        if (std::find(machines.begin(), machines.end(), m) == machines.end()) machines.push_back(m);
+      wall += r.wall;
     }
     const auto range = [](double lo, double hi) {
       return lo == hi ? fmt(lo, 4) : fmt(lo, 4) + " – " + fmt(hi, 4);
@@ -1328,16 +1323,17 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
                           : "powderflow"});
     // A carried case ran in many pieces (sessions, machines): all of them count.
     t.rows.push_back({"wall time of the runs", "–",
-                      wall > 0
-                          ? fmt(wall, 4) + " s = " + fmt(wall / 3600, 3) + " h (sum over " +
-                                std::to_string(runs) + " runs of " +
+                      wall.seconds > 0
+                          ? fmt(wall.seconds, 4) + " s = " + fmt(wall.seconds / 3600, 3) + " h (sum over " +
+                                std::to_string(wall.runs) + " runs of " +
                                 (interim ? "the cases so far" : "the cases") + ", as recorded by the sweep)"
                           : "not recorded"});
     std::string machine_list;
-    for (const auto& m : machines) machine_list += (machine_list.empty() ? "" : "; ") + m;
-    if (runs_without_machine > 0)
+    for (const auto& m : wall.machines) machine_list += (machine_list.empty() ? "" : "; ") + m;
+    if (wall.runs_without_machine > 0)
       machine_list += (machine_list.empty() ? "" : "; ") + std::string("not recorded for ") +
-                      std::to_string(runs_without_machine) + " of " + std::to_string(runs) + " runs";
+                      std::to_string(wall.runs_without_machine) + " of " + std::to_string(wall.runs) +
+                      " runs";
     t.rows.push_back({"machine", "–", machine_list.empty() ? "not recorded" : machine_list});
     table(std::move(t));
   }

@@ -246,36 +246,45 @@ void record_killed_run(const Plan& plan, const Case& c, const fs::path& traj) {
                          number_text(info.last_time) + " tau)");
 }
 
-void read_wall(const Case& c, CaseResult& r) {
+void add_machine(WallRecord& w, const std::string& machine) {
+  if (std::find(w.machines.begin(), w.machines.end(), machine) == w.machines.end())
+    w.machines.push_back(machine);
+}
+
+// case_info: case.json, whose one run stands in for a case with no wall.json
+// (folders from before it); null when only wall.json's validity matters.
+WallRecord read_wall(const Case& c, const io::Json& case_info) {
+  WallRecord w;
   if (!fs::exists(wall_record(c))) {
-    if (const io::Json* run = r.case_info.find("run")) {
-      if (const io::Json* w = run->find("wall_seconds"); w && w->is_number()) {
-        r.wall_seconds = w->as_number();
-        r.runs = 1;
+    if (const io::Json* run = case_info.find("run")) {
+      if (const io::Json* s = run->find("wall_seconds"); s && s->is_number()) {
+        w.seconds = s->as_number();
+        w.runs = 1;
+        if (const io::Json* m = run->find("machine"); m && m->is_string())
+          add_machine(w, m->as_string());
+        else
+          w.runs_without_machine = 1;
       }
-      if (const io::Json* m = run->find("machine"); m && m->is_string())
-        r.machines.push_back(m->as_string());
-      else if (r.runs > 0)
-        r.runs_without_machine = 1;
     }
-    return;
+    return w;
   }
   const io::Json record = io::Json::parse(read_text(wall_record(c)), wall_record(c).string());
   const io::Json* runs = record.find("runs");
   if (runs == nullptr || !runs->is_array())
     throw std::runtime_error(wall_record(c).string() + ": expected an array \"runs\"");
   for (const io::Json& run : runs->as_array()) {
-    const io::Json* w = run.find("wall_seconds");
-    if (w == nullptr || !w->is_number())
+    const io::Json* s = run.find("wall_seconds");
+    if (s == nullptr || !s->is_number())
       throw std::runtime_error(wall_record(c).string() + ": a run without a number \"wall_seconds\"");
-    r.wall_seconds += w->as_number();
-    ++r.runs;
+    w.seconds += s->as_number();
+    ++w.runs;
     const io::Json* m = run.find("machine");
     if (m == nullptr || !m->is_string())
-      ++r.runs_without_machine;  // killed, or backfilled from sweep.log (scripts/wall_from_log.py)
-    else if (std::find(r.machines.begin(), r.machines.end(), m->as_string()) == r.machines.end())
-      r.machines.push_back(m->as_string());
+      ++w.runs_without_machine;  // killed, or backfilled from sweep.log (scripts/wall_from_log.py)
+    else
+      add_machine(w, m->as_string());
   }
+  return w;
 }
 
 bool analysed(const Case& c) {
@@ -611,10 +620,7 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
   write_text(c.dir / "scene.ini", io::to_ini(c.scene));
   const fs::path traj = c.dir / "run.h5";
   TrajectoryInfo before = inspect_trajectory(traj, c.scene);
-  {  // A bad record is an error now, not after hours of running.
-    CaseResult unused;
-    read_wall(c, unused);
-  }
+  read_wall(c, io::Json{});  // a bad record is an error now, not after hours of running
   record_killed_run(plan, c, traj);
   if (before.state == TrajectoryState::kComplete && analysed(c)) {
     log_line(plan.out, name + ": skipped (finished: trajectory complete, analysis present)");
@@ -875,7 +881,7 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     } else {
       what += " (finished; run.h5 kept)";
     }
-    log_line(plan.out, name + ": " + what + "; commit " + name + "/carry and scene.ini");
+    log_line(plan.out, name + ": " + what + "; commit " + name + "/carry, scene.ini and wall.json");
   }
 }
 
@@ -1037,11 +1043,9 @@ void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream
     try {
       if (const auto to_go = remaining_text(plan, c)) out << "      " << *to_go << "\n";
       if (fs::exists(wall_record(c))) {
-        CaseResult runs;
-        read_wall(c, runs);
-        out << "      wall time of its recorded runs (wall.json): "
-            << short_number(runs.wall_seconds / 3600, 3) << " h over " << runs.runs
-            << (runs.runs == 1 ? " run\n" : " runs\n");
+        const WallRecord w = read_wall(c, io::Json{});
+        out << "      wall time of its recorded runs (wall.json): " << short_number(w.seconds / 3600, 3)
+            << " h over " << w.runs << (w.runs == 1 ? " run\n" : " runs\n");
       }
     } catch (const std::exception&) {
       // Unreadable files: the state line above already says what is wrong.
@@ -1176,6 +1180,14 @@ void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
   }
 }
 
+WallRecord& WallRecord::operator+=(const WallRecord& other) {
+  seconds += other.seconds;
+  runs += other.runs;
+  runs_without_machine += other.runs_without_machine;
+  for (const auto& m : other.machines) add_machine(*this, m);
+  return *this;
+}
+
 CaseResult load_result(const Case& c) {
   const fs::path summary = c.dir / "analysis" / "summary.json", info = c.dir / "case.json";
   if (!fs::exists(summary) || !fs::exists(info)) {
@@ -1189,7 +1201,7 @@ CaseResult load_result(const Case& c) {
   const io::Json* w = r.case_info.find("window");
   const io::Json* steady = w ? w->find("steady") : nullptr;
   r.steady = steady && steady->is_bool() && steady->as_bool();
-  read_wall(c, r);
+  r.wall = read_wall(c, r.case_info);
   return r;
 }
 
@@ -1270,7 +1282,7 @@ std::vector<CaseResult> interim_results(const std::vector<Case>& cases, const fs
     r.case_info["run"]["action"] = std::string("interim: carried segments merged");
     r.case_info["window"]["steady"] = r.steady;
     r.case_info["window"]["rule"] = std::string("recorded steady state (carried segments)");
-    read_wall(c, r);
+    r.wall = read_wall(c, r.case_info);
     results.push_back(std::move(r));
   }
   return results;

@@ -109,6 +109,15 @@ void export_liggghts_cases(const Plan& plan, const std::vector<Case>& cases);
 // scene it was exported with (case/scene.ini; cases from recorded_cases).
 void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases);
 
+// Every recorded run of a case (case/wall.json, else case.json's one run).
+struct WallRecord {
+  double seconds = 0.0;
+  std::size_t runs = 0;
+  std::vector<std::string> machines;  // as recorded, each once
+  std::size_t runs_without_machine = 0;
+  WallRecord& operator+=(const WallRecord& other);
+};
+
 // The case's analysis summary and how its averaging window was chosen
 // (case.json), for the report. Throws if the case has not been analysed.
 struct CaseResult {
@@ -118,11 +127,7 @@ struct CaseResult {
   io::Json case_info;                  // case.json
   bool steady = false;                 // false: averaged over the last half of the run
   std::string interim;                 // unfinished (an interim report): where it stands; else empty
-  // Every recorded run of the case (case/wall.json, else case.json's one run).
-  double wall_seconds = 0.0;
-  std::size_t runs = 0;
-  std::vector<std::string> machines;  // as recorded, each once
-  std::size_t runs_without_machine = 0;
+  WallRecord wall;
 };
 CaseResult load_result(const Case& c);
 
