@@ -3,3 +3,5 @@
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME scripts.approach COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/approach_test.py)
 set_tests_properties(scripts.approach PROPERTIES LABELS unit)
+add_test(NAME scripts.copy_back COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/copy_back_test.py)
+set_tests_properties(scripts.copy_back PROPERTIES LABELS unit)
