@@ -26,29 +26,28 @@ bool has_hdf5_signature(const std::string& path) {
   return H5Fis_hdf5(path.c_str()) > 0;
 }
 
+template <typename T>
+void read_interleaved(hid_t ds, std::size_t frame, std::size_t n, hid_t mem_type, std::vector<double>& a,
+                      std::vector<double>& b, std::vector<double>& c) {
+  std::vector<T> buf(3 * n);
+  h5::read_rows(ds, frame, 1, mem_type, buf.data());
+  for (std::size_t i = 0; i < n; ++i) {
+    a[i] = buf[3 * i];
+    b[i] = buf[3 * i + 1];
+    c[i] = buf[3 * i + 2];
+  }
+}
+
 // Reads a [count][3] slab of a value dataset into three SoA arrays.
 void read_series(hid_t ds, std::size_t frame, std::size_t n, Precision precision, std::vector<double>& a,
                  std::vector<double>& b, std::vector<double>& c) {
   a.resize(n);
   b.resize(n);
   c.resize(n);
-  if (precision == Precision::kFloat32) {
-    std::vector<float> buf(3 * n);
-    h5::read_rows(ds, frame, 1, H5T_NATIVE_FLOAT, buf.data());
-    for (std::size_t i = 0; i < n; ++i) {
-      a[i] = buf[3 * i];
-      b[i] = buf[3 * i + 1];
-      c[i] = buf[3 * i + 2];
-    }
-  } else {
-    std::vector<double> buf(3 * n);
-    h5::read_rows(ds, frame, 1, H5T_NATIVE_DOUBLE, buf.data());
-    for (std::size_t i = 0; i < n; ++i) {
-      a[i] = buf[3 * i];
-      b[i] = buf[3 * i + 1];
-      c[i] = buf[3 * i + 2];
-    }
-  }
+  if (precision == Precision::kFloat32)
+    read_interleaved<float>(ds, frame, n, H5T_NATIVE_FLOAT, a, b, c);
+  else
+    read_interleaved<double>(ds, frame, n, H5T_NATIVE_DOUBLE, a, b, c);
 }
 
 }  // namespace
@@ -173,18 +172,7 @@ void H5mdReader::Impl::open() {
   masses = read_static("mass", double{});
   read_species(particles.get());
 
-  Handle box_group = h5::open_group(f, lay::kBox);
-  Handle edges_ds = h5::open_dataset(box_group.get(), "edges");
-  Handle lower_ds = h5::open_dataset(box_group.get(), "lower_corner");
-  const auto edges = h5::read_vector<double>(edges_ds.get(), 0, 3);
-  const auto lower = h5::read_vector<double>(lower_ds.get(), 0, 3);
-  const auto boundary = h5::read_string_attribute(box_group.get(), "boundary");
-  if (boundary.size() != 3) throw std::runtime_error("box boundary is not 3 strings");
-  for (int a = 0; a < 3; ++a) {
-    box.lo[a] = lower[a];
-    box.hi[a] = lower[a] + edges[a];
-    box.periodic[a] = boundary[a] == "periodic";
-  }
+  box = h5::read_box(f);
 
   Handle params = h5::open_group(f, lay::kParameters);
   auto text = [&](const char* name) {

@@ -318,17 +318,7 @@ void H5mdWriter::Impl::reopen() {
   }
   Handle id_ds = h5::open_dataset(f, std::string(lay::kParticles) + "/id");
   ids = h5::read_vector<std::int64_t>(id_ds.get(), 0, n_particles);
-  Handle box_group = h5::open_group(f, lay::kBox);
-  Handle edges_ds = h5::open_dataset(box_group.get(), "edges");
-  Handle lower_ds = h5::open_dataset(box_group.get(), "lower_corner");
-  const auto edges = h5::read_vector<double>(edges_ds.get(), 0, 3);
-  const auto lower = h5::read_vector<double>(lower_ds.get(), 0, 3);
-  const auto boundary = h5::read_string_attribute(box_group.get(), "boundary");
-  for (int a = 0; a < 3; ++a) {
-    box.lo[a] = lower[a];
-    box.hi[a] = lower[a] + edges[a];
-    box.periodic[a] = boundary.at(a) == "periodic";
-  }
+  box = h5::read_box(f);
   if (n_frames > 0) last_step = h5::read_vector<std::int64_t>(frame_step.get(), n_frames - 1, 1)[0];
   if (n_ke > 0) last_ke_step = h5::read_vector<std::int64_t>(ke_step.get(), n_ke - 1, 1)[0];
   latest_slot = h5::read_int_attribute(checkpoint_group.get(), lay::kLatestSlot).at(0);

@@ -321,4 +321,21 @@ void read_rows(hid_t dataset, hsize_t first, hsize_t count, hid_t mem_type, void
   check(H5Dread(dataset, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data), "read rows");
 }
 
+Box read_box(hid_t file) {
+  Handle group = open_group(file, layout::kBox);
+  Handle edges_ds = open_dataset(group.get(), "edges");
+  Handle lower_ds = open_dataset(group.get(), "lower_corner");
+  const auto edges = read_vector<double>(edges_ds.get(), 0, 3);
+  const auto lower = read_vector<double>(lower_ds.get(), 0, 3);
+  const auto boundary = read_string_attribute(group.get(), "boundary");
+  if (boundary.size() != 3) throw std::runtime_error("box boundary is not 3 strings");
+  Box box;
+  for (int a = 0; a < 3; ++a) {
+    box.lo[a] = lower[a];
+    box.hi[a] = lower[a] + edges[a];
+    box.periodic[a] = boundary[a] == "periodic";
+  }
+  return box;
+}
+
 }  // namespace powderflow::io::hdf5

@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "io/frame.h"
+
 namespace powderflow::io::hdf5 {
 
 // Turns off HDF5's automatic error-stack printing (once per process) so users
@@ -151,5 +153,8 @@ auto history_doubles(H& h) {
   return std::array{&h.sx, &h.sy, &h.sz};
 }
 }  // namespace layout
+
+// The simulation box of an H5MD file (layout::kBox: lower_corner, edges, boundary).
+Box read_box(hid_t file);
 
 }  // namespace powderflow::io::hdf5
