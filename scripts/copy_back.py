@@ -24,8 +24,8 @@ import re
 import shutil
 import sys
 
-LINE = re.compile(r"^(\S+) (case_\S+?): (.*)$")
-STARTS_A_RUN = re.compile(r"^(running|continuing from )")
+from sweep_log import case_lines, starts_a_run
+
 SCENE = re.compile(r'"scene": "(.*?)"')
 
 
@@ -36,10 +36,9 @@ def fail(message):
 
 def last_line_of(log, case):
     last = None
-    for line in log.read_text().splitlines():
-        m = LINE.match(line)
-        if m and m.group(2) == case:
-            last = m.group(3)
+    for _, _, line_case, what in case_lines(log.read_text()):
+        if line_case == case:
+            last = what
     return last
 
 
@@ -97,7 +96,7 @@ def main():
     last = last_line_of(args.scratch / "sweep.log", args.case)
     if last is None:
         fail(f"{args.scratch / 'sweep.log'}: no line for {args.case}")
-    if STARTS_A_RUN.match(last):
+    if starts_a_run(last):
         fail(f"{args.scratch / 'sweep.log'}: the last line of {args.case} is \"{last[:80]}\": its run is in "
              "flight or was killed; stop it with SIGTERM (or park it with `powderflow sweep ... --park`) first")
     main_scene = SCENE.search((args.main / "sweep.json").read_text())

@@ -23,7 +23,8 @@ import re
 import sys
 from datetime import datetime
 
-LINE = re.compile(r"^(\S+) (case_\S+?): (.*)$")
+from sweep_log import case_lines, starts_a_run
+
 START_T = re.compile(r"\(t = ([0-9.eE+-]+) tau")
 STOPPED = re.compile(r"^stopped at t = ([0-9.eE+-]+) tau after ([0-9.eE+-]+) s$")
 FINISHED = re.compile(r"^run finished in ([0-9.eE+-]+) s$")
@@ -37,13 +38,9 @@ def stamp(text):
 def runs_from_log(log_path):
     runs = {}   # case -> list of runs
     open_run = {}  # case -> the run started and not yet ended
-    for number, line in enumerate(log_path.read_text().splitlines(), 1):
-        m = LINE.match(line)
-        if not m:
-            continue
-        when, case, what = m.groups()
+    for number, when, case, what in case_lines(log_path.read_text()):
         where = f"{log_path.name}:{number}"
-        if what == "running" or what.startswith("continuing from"):
+        if starts_a_run(what):
             t = START_T.search(what)
             open_run[case] = {"from_time": float(t.group(1)) if t else 0.0, "start": when, "line": where}
             continue
