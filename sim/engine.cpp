@@ -282,6 +282,7 @@ void Engine::drain_fallen() {
 // highest top of anything still in the chute (so it overlaps nothing), at an
 // (x, y) hashed from (seed, id, step): a restart needs no generator state, and
 // taking them in rank order keeps every bit independent of the storage order.
+// While the filling's side walls stand, x is drawn between them, clear of both.
 void Engine::recycle(std::vector<std::size_t> fallen) {
   std::sort(fallen.begin(), fallen.end(),
             [&](std::size_t a, std::size_t b) { return p_.rank[a] < p_.rank[b]; });
@@ -293,7 +294,8 @@ void Engine::recycle(std::vector<std::size_t> fallen) {
     Random rng =
         Random::keyed(scene_.seed, static_cast<std::uint64_t>(p_.id[i]), static_cast<std::uint64_t>(step_));
     const double r = p_.radius[i];
-    p_.x[i] = wrapped(box_.lo[0] + rng.uniform() * box_.length(0), box_.lo[0], box_.length(0));
+    p_.x[i] = side_walls_ ? box_.lo[0] + r + rng.uniform() * (box_.length(0) - 2.0 * r)
+                          : wrapped(box_.lo[0] + rng.uniform() * box_.length(0), box_.lo[0], box_.length(0));
     p_.y[i] = wrapped(box_.lo[1] + rng.uniform() * box_.length(1), box_.lo[1], box_.length(1));
     p_.z[i] = top + 2.0 * r;
     top = p_.z[i] + r;

@@ -756,6 +756,34 @@ TEST(EngineDrain, RecycledParticlesReenterAtRestAboveTheFlow) {
   EXPECT_EQ(b.num_recycled(), 2u);
 }
 
+// While the filling's side walls stand (x = 0 and x = Lx hold the material),
+// a recycled particle re-enters between them, clear of both: a draw over the
+// whole period puts one in 30 inside a wall (the rough bed's N_r = 300 with
+// recycling stopped at 2.1 tau of filling, a lubricant sphere 0.93 r into one).
+// 400 lubricant spheres start just above the drain plane, falling fast, and
+// all cross it and re-enter in the first step.
+TEST(EngineDrain, RecycledParticlesReenterBetweenTheFillingsSideWalls) {
+  omp_set_num_threads(1);
+  io::Scene s = bare_bed_scene();
+  s.bed_drain = io::DrainFate::kRecycle;
+  std::vector<std::array<double, 4>> falling;
+  const double z = -0.5 - s.bed_drain_depth + 1e-4;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) falling.push_back({0.075 + 0.15 * i, 0.075 + 0.15 * j, z, -20.0});
+  }
+  Engine e(s, bare_bed_with(lubricant_at(falling)));
+  e.set_side_walls(true);
+  e.step();
+  ASSERT_EQ(e.num_recycled(), falling.size());
+  const io::Frame f = e.frame();
+  for (std::size_t k = 9; k < f.particles.size(); ++k) {
+    const double r = f.particles.radius[k];
+    ASSERT_GE(f.particles.x[k], r) << "particle " << k << " inside the wall at x = 0";
+    ASSERT_LE(f.particles.x[k], 3.0 - r) << "particle " << k << " inside the wall at x = 3";
+    ASSERT_GT(f.particles.z[k], 0.5) << "above the bed";
+  }
+}
+
 // Two shots cross the plane in the same step and re-enter one above the
 // other; the order is by rank, so storage order changes no bit.
 TEST(EngineDrain, RecyclingDoesNotDependOnStorageOrder) {
