@@ -15,6 +15,9 @@ namespace po = boost::program_options;
 
 namespace powderflow::apps {
 
+// What a parked case needs to continue elsewhere and keep its wall-time record.
+constexpr const char* kParkedFiles = "/case_*/carry, scene.ini, case.json, wall.json and analysis/;\n";
+
 int cmd_sweep(const Args& args) {
   po::options_description opts(
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... [--with KEY2=w1,w2,...] --out DIR\n"
@@ -123,8 +126,7 @@ int cmd_sweep(const Args& args) {
     }
     if (vm.count("park")) {
       sweep::park_cases(plan, cases);
-      std::cout << "parked: commit " << plan.out.string()
-                << "/case_*/carry, scene.ini, case.json and analysis/;\n"
+      std::cout << "parked: commit " << plan.out.string() << kParkedFiles
                 << "the same sweep command continues them (here or on another machine)\n";
       return 0;
     }
@@ -141,7 +143,7 @@ int cmd_sweep(const Args& args) {
         "kill now\n");
     if (!sweep::run_cases(plan, selected, threads, jobs, stop)) {
       std::cout << "stopped by signal " << stop_signal() << ": the running cases are parked; commit "
-                << plan.out.string() << "/case_*/carry and scene.ini;\n"
+                << plan.out.string() << kParkedFiles
                 << "the same sweep command continues them (here or on another machine); the report so far: "
                 << "powderflow sweep --interim " << plan.out.string() << "\n";
       return 128 + stop_signal();

@@ -479,6 +479,8 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
   ASSERT_EQ(sweep(longer + " --park", dir / "log2.txt"), 0) << read_text(dir / "log2.txt");
   EXPECT_NE(read_text(dir / "log2.txt").find(kCase0 + ": parked at t = 0.015"), std::string::npos)
       << read_text(dir / "log2.txt");
+  EXPECT_NE(read_text(dir / "log2.txt").find("scene.ini, case.json, wall.json"), std::string::npos)
+      << read_text(dir / "log2.txt");
   const fs::path case_dir = dir / "out" / kCase0;
   ASSERT_TRUE(fs::exists(case_dir / "carry" / "checkpoint.h5"));
   EXPECT_FALSE(fs::exists(case_dir / "run.h5"));
@@ -566,6 +568,9 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   ASSERT_TRUE(running) << read_text(dir / "first.txt");
   ASSERT_TRUE(WIFEXITED(status)) << "killed instead of stopping:\n" << read_text(dir / "first.txt");
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << read_text(dir / "first.txt");
+  // The commit list names the run record, which the next machine appends to.
+  EXPECT_NE(read_text(dir / "first.txt").find("scene.ini, case.json, wall.json"), std::string::npos)
+      << read_text(dir / "first.txt");
   const std::string log = read_text(out / "sweep.log");
   EXPECT_NE(log.find(kCase0 + ": stopped at t = "), std::string::npos) << log;
   EXPECT_NE(log.find(kCase0 + ": parked at t = "), std::string::npos) << log;
