@@ -68,14 +68,8 @@ class ProgressBar {
                   p.settling ? "[filling]" : "[flow]", p.time, static_cast<long long>(p.step),
                   static_cast<long long>(p.total_steps), rate, rate * static_cast<double>(p.particles),
                   duration_text(eta).c_str(), p.kinetic_energy);
-    if (p.drained > 0) {
-      const std::size_t used = std::strlen(line);
-      std::snprintf(line + used, sizeof line - used, "  drained %zu", p.drained);
-    }
-    if (p.recycled > 0) {
-      const std::size_t used = std::strlen(line);
-      std::snprintf(line + used, sizeof line - used, "  recycled %zu", p.recycled);
-    }
+    const std::size_t used = std::strlen(line);
+    std::snprintf(line + used, sizeof line - used, "%s", sim::drain_counts_text(p).c_str());
     if (tty_) {
       std::fprintf(stderr, "\r%-120s", line);
       dirty_ = true;

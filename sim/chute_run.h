@@ -28,6 +28,10 @@ struct RunProgress {
   std::size_t recycled = 0;   // re-entered above the flow so far (Engine::num_recycled)
 };
 
+// "  drained N" and/or "  recycled N" for a progress line; empty while nothing
+// has crossed the drain plane.
+std::string drain_counts_text(const RunProgress& p);
+
 struct RunOptions {
   std::string output;
   bool overwrite = false;

@@ -299,7 +299,7 @@ std::function<void(const sim::RunProgress&)> progress_printer(const std::string&
     *last = std::chrono::steady_clock::now();
     std::ostringstream line;  // one write: cases side by side (--jobs) share stderr
     line << "  " << name << (p.settling ? " [filling]" : " [flow]") << " step " << p.step << "/"
-         << p.total_steps << " t = " << p.time << " tau\n";
+         << p.total_steps << " t = " << p.time << " tau" << sim::drain_counts_text(p) << "\n";
     std::cerr << line.str();
   };
 }

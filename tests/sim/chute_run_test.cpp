@@ -436,6 +436,8 @@ TEST(ChuteRun, TheTrajectoryCountsDrainPlaneCrossings) {
     RunOptions options;
     options.output = (dir / "crossings.h5").string();
     options.overwrite = true;
+    std::vector<RunProgress> reports;
+    options.progress = [&reports](const RunProgress& p) { reports.push_back(p); };
     continue_chute_into(shots, options);
 
     const io::H5mdReader r(options.output);
@@ -443,14 +445,33 @@ TEST(ChuteRun, TheTrajectoryCountsDrainPlaneCrossings) {
     ASSERT_TRUE(crossings.has_value());
     EXPECT_EQ(crossings->step, r.kinetic_energy().step);
     ASSERT_EQ(crossings->value.size(), r.num_frames());
+    // The progress reports (what a run's log line shows) carry the engine's counts at their step.
+    std::size_t next_report = 0;
+    const auto check_reports_to = [&](std::int64_t step) {
+      for (; next_report < reports.size() && reports[next_report].step <= step; ++next_report) {
+        const RunProgress& p = reports[next_report];
+        while (reference.step_count() < p.step) reference.step();
+        ASSERT_EQ(p.drained, reference.num_drained()) << "report at step " << p.step;
+        ASSERT_EQ(p.recycled, reference.num_recycled()) << "report at step " << p.step;
+      }
+    };
     for (std::size_t k = 0; k < crossings->value.size(); ++k) {
+      check_reports_to(crossings->step[k]);
       while (reference.step_count() < crossings->step[k]) reference.step();
       ASSERT_EQ(crossings->value[k], static_cast<double>(reference.num_drained() + reference.num_recycled()))
           << "sample " << k << " at t = " << crossings->time[k];
     }
+    check_reports_to(reference.step_count());
+    EXPECT_EQ(next_report, reports.size()) << "a report after the last frame";
     EXPECT_EQ(crossings->value.front(), 0.0);
     EXPECT_GE(crossings->value.back(), 4.0) << "the four shots, and any of the fill";
     EXPECT_EQ(fate == io::DrainFate::kLeave ? reference.num_recycled() : reference.num_drained(), 0u);
+    ASSERT_GE(reports.size(), 2u);
+    EXPECT_EQ(drain_counts_text(reports.front()), "") << "nothing has crossed at the start";
+    const RunProgress& last = reports.back();
+    EXPECT_EQ(drain_counts_text(last), fate == io::DrainFate::kLeave
+                                           ? "  drained " + std::to_string(last.drained)
+                                           : "  recycled " + std::to_string(last.recycled));
   }
   fs::remove_all(dir);
 }
