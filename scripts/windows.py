@@ -10,7 +10,9 @@ the window's means: the bulk flow rate Q_p and the layer read as solid Q_layer
 default, docs/results/rough-bed), the layer thickness, the contact counts, the
 mean coverage, free and fallen lubricant, the slip at the bed over the surface
 velocity, the bulk's mean velocity and its least-squares slope (the
-acceleration, d_p/tau^2) over the window's instants. The windows files of
+acceleration, d_p/tau^2) over the window's instants, and, where the trajectory
+records them, the drain-plane crossings so far at the window's end (crossed=;
+with bed.drain = recycle, the particles re-entered above the flow). The windows files of
 docs/results/rough-bed (windows-session*.txt) are its output.
 POWDERFLOW names the program (default build/apps/powderflow of this checkout).
 """
@@ -75,7 +77,9 @@ def main():
                   f"free={coverage['free_lubricant']['mean']:.0f} fallen={j['fallen']['mean']:.0f} "
                   f"vb/vs={mean(flow, 'slip_velocity') / mean(flow, 'surface_velocity'):.3f} "
                   f"v_mean={sum(v) / len(v):.2f} a={slope(t, v):.3f} "
-                  f"KEr={j['kinetic_energy']['rotational']['mean']:.0f}", flush=True)
+                  f"KEr={j['kinetic_energy']['rotational']['mean']:.0f}"
+                  + (f" crossed={float(rows[-1]['drain_crossings']):.0f}" if "drain_crossings" in rows[0] else ""),
+                  flush=True)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
