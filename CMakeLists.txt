@@ -22,6 +22,9 @@ option(POWDERFLOW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanit
 if(POWDERFLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12 under -fsanitize=address warns inside libstdc++'s <regex> (a false positive,
+  # gcc.gnu.org/bugzilla PR 105616); the Release build keeps the warning for our code.
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()
 # ThreadSanitizer for the OpenMP engine; see docs/reliability.md for libgomp.
 option(POWDERFLOW_TSAN "Build with ThreadSanitizer" OFF)
