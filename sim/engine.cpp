@@ -279,17 +279,40 @@ void Engine::drain_fallen() {
 }
 
 // Each fallen particle re-enters at rest, its centre two radii above the
-// highest top of anything still in the chute (so it overlaps nothing), at an
-// (x, y) hashed from (seed, id, step): a restart needs no generator state, and
-// taking them in rank order keeps every bit independent of the storage order.
-// While the filling's side walls stand, x is drawn between them, clear of both.
+// flow's top: the highest top of a particle touching another (bed included),
+// so that a particle in flight does not count. (Counting everything, each
+// re-entry went above the last one, still falling: the rough bed's N_r = 300
+// built a column up to z = 262 in its filling and kept re-entering from there,
+// session 36.) The (x, y) is hashed from (seed, id, step): a restart needs no
+// generator state, and taking them in rank order keeps every bit independent
+// of the storage order. Where the spot overlaps anything (one placed before it
+// in the same step, a particle in flight), it goes just above all it overlaps,
+// until it overlaps nothing. While the filling's side walls stand, x is drawn
+// between them, clear of both.
 void Engine::recycle(std::vector<std::size_t> fallen) {
   std::sort(fallen.begin(), fallen.end(),
             [&](std::size_t a, std::size_t b) { return p_.rank[a] < p_.rank[b]; });
-  double top = -kInf;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    if (!(p_.z[i] < drain_z_) && !p_.drained[i]) top = std::max(top, p_.z[i] + p_.radius[i]);
+  const double lx = box_.length(0), ly = box_.length(1), lz = box_.length(2);
+  const auto in_chute = [&](std::size_t k) { return !(p_.z[k] < drain_z_) && !p_.drained[k]; };
+  const auto gap2 = [&](std::size_t i, std::size_t k) {  // squared distance minus squared contact distance
+    const double dx = minimum_image(p_.x[i] - p_.x[k], lx, box_.periodic[0]);
+    const double dy = minimum_image(p_.y[i] - p_.y[k], ly, box_.periodic[1]);
+    const double dz = minimum_image(p_.z[i] - p_.z[k], lz, box_.periodic[2]);
+    const double reach = p_.radius[i] + p_.radius[k];
+    return dx * dx + dy * dy + dz * dz - reach * reach;
+  };
+  // The list holds every pair within reach of the last build's positions plus the skin; a pair that
+  // closed by more since then is missed, which only lowers the top that step (positions alone decide).
+  double top = -kInf, top_of_all = -kInf;
+  for (std::size_t q = 0; q < list_.num_pairs(); ++q) {
+    const std::size_t i = list_.first[q], j = list_.second[q];
+    if (!in_chute(i) || !in_chute(j) || !(gap2(i, j) < 0.0)) continue;
+    top = std::max({top, p_.z[i] + p_.radius[i], p_.z[j] + p_.radius[j]});
   }
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (in_chute(i)) top_of_all = std::max(top_of_all, p_.z[i] + p_.radius[i]);
+  }
+  if (top == -kInf) top = top_of_all;  // nothing touches: above everything, as before
   for (const std::size_t i : fallen) {
     Random rng =
         Random::keyed(scene_.seed, static_cast<std::uint64_t>(p_.id[i]), static_cast<std::uint64_t>(step_));
@@ -298,7 +321,16 @@ void Engine::recycle(std::vector<std::size_t> fallen) {
                           : wrapped(box_.lo[0] + rng.uniform() * box_.length(0), box_.lo[0], box_.length(0));
     p_.y[i] = wrapped(box_.lo[1] + rng.uniform() * box_.length(1), box_.lo[1], box_.length(1));
     p_.z[i] = top + 2.0 * r;
-    top = p_.z[i] + r;
+    // Each pass lifts it above the tops of all it overlaps (a maximum: no order dependence).
+    for (bool lifted = true; lifted;) {
+      double above = -kInf;
+      for (std::size_t k = 0; k < p_.size(); ++k) {
+        if (k == i || !in_chute(k) || !(gap2(i, k) < 0.0)) continue;  // those placed before it included
+        above = std::max(above, p_.z[k] + p_.radius[k] + r);
+      }
+      lifted = above > p_.z[i];
+      if (lifted) p_.z[i] = above;
+    }
     for (auto *v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz}) (*v)[i] = 0.0;
     for (PairShear *s : {&wall_shear_, &side_shear_lo_, &side_shear_hi_}) {
       if (s->sx.empty()) continue;

@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "sim/neighbor_list.h"
 #include "sim/scene_builder.h"
 #include "tests/sim/seed_scene.h"
 #include "tests/sim/shots.h"
@@ -781,6 +782,13 @@ TEST(EngineDrain, RecycledParticlesReenterBetweenTheFillingsSideWalls) {
     ASSERT_GE(f.particles.x[k], r) << "particle " << k << " inside the wall at x = 0";
     ASSERT_LE(f.particles.x[k], 3.0 - r) << "particle " << k << " inside the wall at x = 3";
     ASSERT_GT(f.particles.z[k], 0.5) << "above the bed";
+    for (std::size_t m = 9; m < k; ++m) {  // set down side by side, or lifted clear of each other
+      const double dx = minimum_image(f.particles.x[k] - f.particles.x[m], 3.0, true);
+      const double dy = minimum_image(f.particles.y[k] - f.particles.y[m], 3.0, true);
+      const double dz = f.particles.z[k] - f.particles.z[m];
+      ASSERT_GE(dx * dx + dy * dy + dz * dz, 0.1 * 0.1 * (1 - 1e-12))
+          << "particles " << m << " and " << k << " overlap";
+    }
   }
 }
 
@@ -810,8 +818,64 @@ TEST(EngineDrain, RecyclingDoesNotDependOnStorageOrder) {
   expect_same_state(fixed_order.frame(), resorted.frame());
   const io::Frame f = fixed_order.frame();
   const std::size_t a = f.particles.size() - 3, b = a + 1;
-  EXPECT_NEAR(std::abs(f.particles.z[b] - f.particles.z[a]), 3 * 0.05, 0.01)
-      << "the pair that crossed together re-entered one above the other";
+  EXPECT_EQ(f.particles.z[b], f.particles.z[a]) << "the pair that crossed together was set down at one "
+                                                   "height, two radii above the flow, and fell alike";
+}
+
+// The flow's top, for a re-entry, is that of the particles touching another:
+// a lubricant sphere in flight far above (z = 10) does not lift it, and the
+// fast sphere of the test above re-enters two radii above the resting bulk
+// sphere. (Counting everything, each re-entry went above the last, still
+// falling: the rough bed's N_r = 300 built a column up to z = 262.) Then the
+// same run with a second sphere in flight exactly where the first run set it
+// down: it goes just above that one (its centre r_f + r over the flyer's),
+// clear of everything.
+TEST(EngineDrain, ARecycledParticleReentersAboveTheFlowNotAboveWhatIsInFlight) {
+  omp_set_num_threads(1);
+  io::Scene s = bare_bed_scene();
+  s.bed_drain = io::DrainFate::kRecycle;
+  const auto start = [](double flyer_x, double flyer_y, double flyer_z) {
+    io::Frame f = bare_bed_with(lubricant_at({{1.02, 1.0, -0.2, -2.0}}));
+    // Dropped 1e-4 onto the four bed spheres around (2, 2): it has stopped bouncing long before the crossing.
+    io::Frame bulk = lubricant_at({{2.0, 2.0, std::sqrt(0.5) + 1e-4, 0.0}});
+    bulk.particles.species[0] = io::kBulk;
+    bulk.particles.radius[0] = 0.5;
+    bulk.particles.mass[0] = 1.0;
+    append_particles(f, bulk);
+    append_particles(f, lubricant_at({{flyer_x, flyer_y, flyer_z, 0.0}}));
+    return f;
+  };
+  const std::size_t fast = 9, resting = 10, flyer = 11;
+  const auto run_to_reentry = [&s](Engine& e) {
+    while (e.num_recycled() == 0 && e.time() < 1.0) e.step();
+    ASSERT_EQ(e.num_recycled(), 1u);
+  };
+  Engine high(s, start(1.5, 1.5, 10.0));
+  run_to_reentry(high);
+  const io::Frame a = high.frame();
+  const double flow_top = a.particles.z[resting] + 0.5;
+  EXPECT_NEAR(flow_top, std::sqrt(0.5) + 0.5, 1e-4) << "resting on the bed";
+  EXPECT_GT(a.particles.z[flyer], 9.0) << "still in flight";
+  EXPECT_EQ(a.particles.z[fast], flow_top + 2 * 0.05)
+      << "two radii above the resting sphere, not above the flyer";
+
+  // The flyer falls from rest for the run's time t: start it g t^2 / 2 higher.
+  const double t = high.time();
+  Engine blocked(s, start(a.particles.x[fast], a.particles.y[fast], a.particles.z[fast] + 0.5 * t * t));
+  run_to_reentry(blocked);
+  EXPECT_EQ(blocked.step_count(), high.step_count()) << "the same crossing";
+  const io::Frame b = blocked.frame();
+  EXPECT_EQ(b.particles.x[fast], a.particles.x[fast]) << "the same draw";
+  EXPECT_EQ(b.particles.y[fast], a.particles.y[fast]);
+  EXPECT_LT(std::abs(b.particles.z[flyer] - a.particles.z[fast]), 0.01) << "the flyer sits on the spot";
+  EXPECT_EQ(b.particles.z[fast], b.particles.z[flyer] + 0.05 + 0.05) << "just above the flyer";
+  for (std::size_t k = 0; k < b.particles.size(); ++k) {
+    if (k == fast) continue;
+    const double dx = b.particles.x[k] - b.particles.x[fast], dy = b.particles.y[k] - b.particles.y[fast],
+                 dz = b.particles.z[k] - b.particles.z[fast];
+    EXPECT_GE(std::sqrt(dx * dx + dy * dy + dz * dz), b.particles.radius[k] + 0.05 - 1e-12)
+        << "overlaps " << k;
+  }
 }
 
 // Bulk only, 4 x 4 box, 40 spheres: after filling, the layer accelerates
