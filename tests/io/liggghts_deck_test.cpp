@@ -11,9 +11,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "io/liggghts_dump.h"
 
 namespace io = powderflow::io;
 namespace fs = std::filesystem;
@@ -91,6 +94,42 @@ struct Case {
 
 class LiggghtsDeck : public ::testing::TestWithParam<Case> {};
 
+// Three bulk spheres at rest at z = 5 (ids 0-2), a 5 x 5 bed at z = 0 (ids 3-27),
+// a lubricant sphere shot down through the bed's hole at (1, 1) at vz = -20
+// (id 28) and one below the floor already (id 29). Gravity along -z.
+io::Frame bed_and_falling_lubricant() {
+  io::Frame f = head_on(io::kBulk, 0.5, 1, 0);  // ids 0, 1 apart at z = 5; id 2 at rest
+  auto& p = f.particles;
+  const auto add = [&p](int species, double r, double x, double y, double z, double vz) {
+    const std::size_t k = p.size();
+    p.resize(k + 1);
+    p.id[k] = static_cast<std::int64_t>(k);
+    p.species[k] = species;
+    p.radius[k] = r;
+    p.mass[k] = species == io::kLubricant ? 1e-3 / 2.4 : 1.0;
+    p.x[k] = x;
+    p.y[k] = y;
+    p.z[k] = z;
+    p.vx[k] = p.vy[k] = p.wx[k] = p.wy[k] = p.wz[k] = 0;
+    p.vz[k] = vz;
+  };
+  p.z[2] = 5;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) add(io::kBed, 0.5, i + 0.5, j + 0.5, 0.0, 0.0);
+  add(io::kLubricant, 0.05, 1.0, 1.0, 0.0, -20.0);  // reaches the floor (z = -1.5) at ~0.0748 tau
+  add(io::kLubricant, 0.05, 2.0, 2.0, -3.0, 0.0);   // below the floor already
+  return f;
+}
+
+std::vector<long> atom_counts(const fs::path& dump) {
+  std::ifstream in(dump);
+  std::vector<long> counts;
+  for (std::string line; std::getline(in, line);) {
+    if (line == "ITEM: NUMBER OF ATOMS" && std::getline(in, line)) counts.push_back(std::stol(line));
+  }
+  return counts;
+}
+
 TEST(LiggghtsDeckText, MapsTheMaterialTable) {
   const io::Scene scene = io::read_scene(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/seed_nr100.ini");
   const std::string deck = io::liggghts_input_text(scene, head_on(io::kBulk, 0.5, 1, 1), {});
@@ -110,18 +149,30 @@ TEST(LiggghtsDeckText, RefusesWhatLiggghtsCannotExpress) {
                                          {"contact.tangential_model=lammps"});
   EXPECT_THROW(io::liggghts_input_text(scene, head_on(io::kBulk, 0.5, 1, 1), {}), std::runtime_error);
 
-  // Recycling what falls through the bed: refused, naming the key, unless the
-  // backing wall keeps everything in (then the setting does nothing).
+  // Recycling what falls through the bed makes z periodic: refused, naming the key, when the
+  // floor lies closer below the bed than the largest mobile radius (head_on's 0.5).
   const std::string seed = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/seed_nr0.ini";
   try {
-    io::liggghts_input_text(io::read_scene(seed, {"bed.drain=recycle", "bed.backing_wall=false"}),
-                            head_on(io::kBulk, 0.5, 1, 1), {});
-    ADD_FAILURE() << "bed.drain = recycle on the bare bed was exported";
+    io::liggghts_input_text(
+        io::read_scene(seed, {"bed.drain=recycle", "bed.backing_wall=false", "bed.drain_depth=0.4"}),
+        bed_and_falling_lubricant(), {});
+    ADD_FAILURE() << "a recycling deck whose floor lies 0.4 below the bed was exported";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("bed.drain = recycle"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bed.drain_depth (0.4 d_p)"), std::string::npos) << e.what();
   }
-  EXPECT_NO_THROW(io::liggghts_input_text(io::read_scene(seed, {"bed.drain=recycle"}),
-                                          head_on(io::kBulk, 0.5, 1, 1), {}));
+  EXPECT_NO_THROW(io::liggghts_input_text(
+      io::read_scene(seed, {"bed.drain=recycle", "bed.backing_wall=false", "bed.drain_depth=0.5"}),
+      bed_and_falling_lubricant(), {}));
+  // The re-entry slab must clear the frame: a box barely taller than the frame is refused.
+  io::LiggghtsDeckOptions low;
+  low.recycle_height_factor = 1.2;
+  EXPECT_THROW(io::liggghts_input_text(io::read_scene(seed, {"bed.drain=recycle", "bed.backing_wall=false"}),
+                                       bed_and_falling_lubricant(), low),
+               std::runtime_error);
+  // With the backing wall nothing falls out: the setting changes nothing in the deck.
+  EXPECT_EQ(
+      io::liggghts_input_text(io::read_scene(seed, {"bed.drain=recycle"}), head_on(io::kBulk, 0.5, 1, 1), {}),
+      io::liggghts_input_text(io::read_scene(seed), head_on(io::kBulk, 0.5, 1, 1), {}));
 }
 
 TEST(LiggghtsDeckFiles, NeverOverwritesWithoutForce) {
@@ -250,27 +301,8 @@ TEST(LiggghtsDeckDrain, WhatFallsOutOfTheChuteIsLostAtTheFloor) {
   const io::Scene scene =
       io::read_scene(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/seed_nr0.ini",
                      {"bed.backing_wall=false", "box.inclination=0", "run.time_step=1e-5"});
-  io::Frame f = head_on(io::kBulk, 0.5, 1, 0);  // ids 0, 1 apart at z = 5; id 2 at rest
-  auto& p = f.particles;
-  const auto add = [&p](int species, double r, double x, double y, double z, double vz) {
-    const std::size_t k = p.size();
-    p.resize(k + 1);
-    p.id[k] = static_cast<std::int64_t>(k);
-    p.species[k] = species;
-    p.radius[k] = r;
-    p.mass[k] = species == io::kLubricant ? 1e-3 / 2.4 : 1.0;
-    p.x[k] = x;
-    p.y[k] = y;
-    p.z[k] = z;
-    p.vx[k] = p.vy[k] = p.wx[k] = p.wy[k] = p.wz[k] = 0;
-    p.vz[k] = vz;
-  };
-  p.z[2] = 5;
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j) add(io::kBed, 0.5, i + 0.5, j + 0.5, 0.0, 0.0);
-  add(io::kLubricant, 0.05, 1.0, 1.0, 0.0, -20.0);  // reaches the floor at ~0.074 tau
-  add(io::kLubricant, 0.05, 2.0, 2.0, -3.0, 0.0);   // below the floor already
-  const std::size_t n = p.size();
+  const io::Frame f = bed_and_falling_lubricant();
+  const std::size_t n = f.particles.size();
 
   ASSERT_EQ(io::liggghts_drain_floor(scene, f), -1.5);
   EXPECT_FALSE(io::liggghts_drain_floor(
@@ -286,16 +318,138 @@ TEST(LiggghtsDeckDrain, WhatFallsOutOfTheChuteIsLostAtTheFloor) {
   opt.dump_every = 5000;
   const fs::path dir = run_deck(scene, f, opt, "drain", "");
   if (dir.empty()) return;
-  std::ifstream in(dir / "dump.scene");
-  std::vector<long> counts;
-  for (std::string line; std::getline(in, line);) {
-    if (line == "ITEM: NUMBER OF ATOMS" && std::getline(in, line)) counts.push_back(std::stol(line));
-  }
+  const std::vector<long> counts = atom_counts(dir / "dump.scene");
   ASSERT_EQ(counts.size(), 3u) << "frames at steps 0, 5000, 10000";
   EXPECT_EQ(counts[0], static_cast<long>(n - 1));
   EXPECT_EQ(counts[1], static_cast<long>(n - 1)) << "at 0.05 tau it is still above the floor (z = -1.0)";
   EXPECT_EQ(counts[2], static_cast<long>(n - 2)) << "lost at the floor";
   fs::remove_all(dir);
+}
+
+// bed.drain = recycle: z is periodic, so the lubricant sphere shot through the
+// floor comes back at the top, in the re-entry slab, and at the next re-entry
+// step (every 1000 steps here) is set down at rest above the highest centre:
+// from then on it falls freely from rest (v = -g (t - t_r), exact in velocity
+// Verlet under a constant force), nothing is ever lost, the bulk spheres fall
+// untouched, and two ranks give the same trajectory.
+TEST(LiggghtsDeckDrain, WhatFallsOutReentersAtRestAboveTheFlow) {
+  const io::Scene scene = io::read_scene(
+      std::string(POWDERFLOW_SOURCE_DIR) + "/examples/seed_nr0.ini",
+      {"bed.backing_wall=false", "bed.drain=recycle", "box.inclination=0", "run.time_step=1e-5"});
+  io::Frame f = bed_and_falling_lubricant();
+  {  // and a lubricant sphere in flight high above (id 30), falling from rest
+    auto& p = f.particles;
+    const std::size_t k = p.size();
+    p.resize(k + 1);
+    p.id[k] = 30;
+    p.species[k] = io::kLubricant;
+    p.radius[k] = 0.05;
+    p.mass[k] = 1e-3 / 2.4;
+    p.x[k] = p.y[k] = 4.0;
+    p.z[k] = 10.0;
+    p.vx[k] = p.vy[k] = p.vz[k] = p.wx[k] = p.wy[k] = p.wz[k] = 0;
+  }
+  const std::int64_t shot = 28 + io::kLiggghtsIdOffset, flyer = 30 + io::kLiggghtsIdOffset;
+  const std::size_t n = f.particles.size();
+  io::LiggghtsDeckOptions opt;
+  opt.run_steps = 20500;  // not a multiple of the re-entry interval: a last short run
+  opt.dump_every = 1000;
+  opt.recycle_every = 1000;
+  const auto box = io::liggghts_recycle_box(scene, f, opt);
+  ASSERT_TRUE(box);
+  EXPECT_EQ(box->floor, -1.5);
+  EXPECT_DOUBLE_EQ(box->ceiling, -1.5 + 3 * (10.05 + 1.5))
+      << "three times the frame's height above the floor";
+  EXPECT_DOUBLE_EQ(box->slab_bottom, box->ceiling - 2.0) << "two of the largest diameters";
+  EXPECT_EQ(io::liggghts_recycle_box(scene, f, {})->every, 5000) << "0.05 tau by default";
+  const std::string deck = io::liggghts_input_text(scene, f, opt);
+  EXPECT_NE(deck.find("boundary p p p\n"), std::string::npos);
+  EXPECT_NE(deck.find("run 20000 pre no post no every 1000 \"set region reentry"), std::string::npos) << deck;
+  EXPECT_NE(deck.find("\nrun 500 post no\n"), std::string::npos) << deck;
+  {
+    std::istringstream data(io::liggghts_data_text(f, box->floor, box->ceiling));
+    std::string line;
+    while (std::getline(data, line) && line.find("zlo zhi") == std::string::npos) {
+    }
+    std::istringstream bounds(line);
+    double lo = 0, hi = 0;
+    bounds >> lo >> hi;
+    EXPECT_EQ(lo, -1.5) << line;
+    EXPECT_EQ(hi, box->ceiling) << line;
+  }
+
+  if (!have_liggghts())
+    GTEST_SKIP() << "liggghts not installed (apt-get install --no-install-recommends liggghts)";
+  const bool have_mpirun = std::system("command -v mpirun >/dev/null 2>&1") == 0;
+  std::vector<io::Frame> last_frames;
+  for (const std::string& launcher :
+       {std::string(), std::string("mpirun --allow-run-as-root --oversubscribe -np 2")}) {
+    if (!launcher.empty() && !have_mpirun) continue;
+    SCOPED_TRACE(launcher.empty() ? "serial" : launcher);
+    const fs::path dir = run_deck(scene, f, opt, launcher.empty() ? "recycle" : "recycle_mpi", launcher);
+    if (dir.empty()) return;
+    EXPECT_EQ(atom_counts(dir / "dump.scene"), std::vector<long>(21, static_cast<long>(n - 1)))
+        << "frames at steps 0, 1000, ..., 20000, none lost";
+    io::LiggghtsDumpOptions read;
+    read.time_step = scene.time_step;
+    read.species_of_type = io::parse_species_map("1=bulk,2=lubricant,3=bed");
+    const auto frames = io::read_liggghts_dump((dir / "dump.scene").string(), read);
+    ASSERT_EQ(frames.size(), 21u);
+    const double t_r = 0.08;  // first re-entry step after the crossing at ~0.0748 tau
+    double z_r = NAN;
+    for (const io::Frame& fr : frames) {
+      const auto& p = fr.particles;
+      const double t = fr.time;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.species[i] == io::kBulk) {  // free fall from rest, touching nothing
+          EXPECT_NEAR(p.vz[i], -t, 1e-9) << "bulk at t = " << t;
+          EXPECT_NEAR(p.z[i], 5 - t * t / 2, 1e-9) << "bulk at t = " << t;
+        }
+        if (p.id[i] == flyer) {  // never counts as the flow's top, and never re-enters
+          EXPECT_NEAR(p.z[i], 10 - t * t / 2, 1e-9) << "the flyer at t = " << t;
+          continue;
+        }
+        if (p.id[i] != shot) continue;
+        if (t < 0.074) {
+          EXPECT_NEAR(p.z[i], -20 * t - t * t / 2, 1e-9) << "falling through the hole at t = " << t;
+        } else if (t < t_r + 1e-9) {
+          EXPECT_GT(p.z[i], box->slab_bottom) << "come back in the re-entry slab at t = " << t;
+          EXPECT_NEAR(p.vz[i], -20 - t, 1e-9);
+        } else {
+          EXPECT_NEAR(p.vz[i], -(t - t_r), 1e-9) << "from rest at the re-entry, t = " << t;
+          EXPECT_EQ(p.vx[i], 0);
+          EXPECT_EQ(p.vy[i], 0);
+          EXPECT_EQ(p.wx[i], 0);
+          EXPECT_EQ(p.wy[i], 0);
+          EXPECT_EQ(p.wz[i], 0);
+          const double z0 = p.z[i] + (t - t_r) * (t - t_r) / 2;  // where it was set down
+          if (std::isnan(z_r)) z_r = z0;
+          EXPECT_NEAR(z0, z_r, 1e-9) << "one re-entry, then free fall: t = " << t;
+          EXPECT_GE(p.x[i], 0);
+          EXPECT_LT(p.x[i], 5);
+          EXPECT_GE(p.y[i], 0);
+          EXPECT_LT(p.y[i], 5);
+        }
+      }
+    }
+    // Above the highest centre at the re-entry of a bulk sphere (5 - t_r^2 / 2; the lubricant
+    // sphere in flight, at ~10, does not count) plus the largest radius (0.5), by 2-4 of its
+    // own radii (0.05).
+    const double flow_top = 5 - t_r * t_r / 2 + 0.5;
+    EXPECT_GE(z_r, flow_top + 0.1 - 1e-9);
+    EXPECT_LE(z_r, flow_top + 0.2 + 1e-9);
+    last_frames.push_back(frames.back());
+    fs::remove_all(dir);
+  }
+  if (last_frames.size() == 2) {
+    const auto &a = last_frames[0].particles, &b = last_frames[1].particles;
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a.id[i], b.id[i]);
+      EXPECT_NEAR(a.z[i], b.z[i], 1e-12) << "two ranks, id " << a.id[i];
+      EXPECT_NEAR(a.x[i], b.x[i], 1e-12) << "two ranks, id " << a.id[i];
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Pairs, LiggghtsDeck,
