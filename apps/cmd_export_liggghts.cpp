@@ -54,6 +54,7 @@ int cmd_export_liggghts(const Args& args) {
   std::string scene_path, output, restart;
   std::vector<std::string> overrides;
   std::int64_t steps = -1, dump_every = -1;
+  double recycle_height = -1;
   opts.add_options()("help,h", "this help")("scene", po::value(&scene_path), "scene file")(
       "output,o", po::value(&output), "input deck to write; data.scene is written beside it")(
       "set", po::value(&overrides)->composing(), "override a scene key")(
@@ -63,9 +64,11 @@ int cmd_export_liggghts(const Args& args) {
       "tangential springs start at zero in LIGGGHTS")(
       "steps", po::value(&steps),
       "steps to run (default: run.duration / run.time_step, less the checkpoint's step with --restart)")(
-      "dump-every", po::value(&dump_every),
-      "steps between dumps (default: run.output_interval / run.time_step)")("force",
-                                                                            "overwrite existing files");
+      "recycle-height", po::value(&recycle_height),
+      "bed.drain = recycle on a bare bed: the periodic box's height above the floor, as a multiple of the "
+      "exported state's (default 3)")("dump-every", po::value(&dump_every),
+                                      "steps between dumps (default: run.output_interval / run.time_step)")(
+      "force", "overwrite existing files");
   const auto parsed = parse_options(args, opts, "scene", 1);
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
@@ -101,7 +104,18 @@ int cmd_export_liggghts(const Args& args) {
       throw std::runtime_error(msg.str());
     }
   }
+  if (vm.count("recycle-height") && !(recycle_height > 1)) {
+    std::ostringstream msg;
+    msg << "--recycle-height: expected a multiple of the state's height above 1, got " << recycle_height;
+    throw std::runtime_error(msg.str());
+  }
+  deck.recycle_height_factor = recycle_height;
   io::write_liggghts_deck(scene, initial, output, deck, vm.count("force") > 0);
+  if (const auto box = io::liggghts_recycle_box(scene, initial, deck)) {
+    std::cout << "bed.drain = recycle: z periodic from " << box->floor << " to " << box->ceiling
+              << "; what falls through the floor is set down on the flow every " << box->every
+              << " steps (thermo's flow_top must stay below " << box->slab_bottom << ")\n";
+  }
   std::cout << "wrote " << output << " and " << (folder / deck.data_file).string() << " ("
             << initial.particles.size() << " particles)\n"
             << "run:  cd " << (folder.empty() ? "." : folder.string()) << " && liggghts -in "

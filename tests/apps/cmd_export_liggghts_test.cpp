@@ -157,6 +157,8 @@ TEST(ExportLiggghtsArguments, ARestartThatCannotContinueIsAClearError) {
              "run.time_step cannot change in a continued deck (the run's is 1e-05 tau)");
   fails_with(" " + kScene + restart + " --set run.duration=1", "give a scene or --restart RUN.h5, not both");
   fails_with(restart + " --set run.duration=1 --unsettled", "--unsettled is for a fill");
+  fails_with(restart + " --set run.duration=1 --recycle-height 0.5",
+             "--recycle-height: expected a multiple of the state's height above 1");
   std::ofstream(dir / "not.h5") << "not a trajectory\n";
   fails_with(" --restart " + (dir / "not.h5").string() + " -o " + (dir / "in.scene").string(),
              (dir / "not.h5").string());
