@@ -14,6 +14,14 @@
 namespace powderflow::sim {
 
 namespace fs = std::filesystem;
+
+std::string drain_counts_text(const RunProgress& p) {
+  std::string text;
+  if (p.drained > 0) text += "  drained " + std::to_string(p.drained);
+  if (p.recycled > 0) text += "  recycled " + std::to_string(p.recycled);
+  return text;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -67,17 +75,6 @@ void fill_summary_counts(const Engine& e, RunSummary& s) {
   s.count = {};
   for (auto sp : e.particles().species) ++s.count[static_cast<std::size_t>(sp)];
 }
-
-}  // namespace
-
-std::string drain_counts_text(const RunProgress& p) {
-  std::string text;
-  if (p.drained > 0) text += "  drained " + std::to_string(p.drained);
-  if (p.recycled > 0) text += "  recycled " + std::to_string(p.recycled);
-  return text;
-}
-
-namespace {
 
 RunProgress progress_of(const Engine& e, bool settling, std::int64_t total, std::size_t mobile) {
   RunProgress p;
