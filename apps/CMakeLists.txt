@@ -13,6 +13,7 @@ add_executable(powderflow
   cmd_sweep.cpp
   frame_selection.cpp
   initial_state.cpp
+  pause_meter.cpp
   stop_signal.cpp
   sweep/report.cpp
   sweep/sweep.cpp

@@ -1322,12 +1322,15 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
                           ? "LIGGGHTS (exported decks, dumps ingested)"
                           : "powderflow"});
     // A carried case ran in many pieces (sessions, machines): all of them count.
-    t.rows.push_back({"wall time of the runs", "–",
-                      wall.seconds > 0
-                          ? fmt(wall.seconds, 4) + " s = " + fmt(wall.seconds / 3600, 3) + " h (sum over " +
-                                std::to_string(wall.runs) + " runs of " +
-                                (interim ? "the cases so far" : "the cases") + ", as recorded by the sweep)"
-                          : "not recorded"});
+    t.rows.push_back(
+        {"wall time of the runs", "–",
+         wall.seconds > 0
+             ? fmt(wall.seconds, 4) + " s = " + fmt(wall.seconds / 3600, 3) + " h (sum over " +
+                   std::to_string(wall.runs) + " runs of " + (interim ? "the cases so far" : "the cases") +
+                   ", as recorded by the sweep" +
+                   (wall.paused_seconds > 0 ? "; not counting " + fmt(wall.paused_seconds, 4) + " s paused)"
+                                            : ")")
+             : "not recorded"});
     std::string machine_list;
     for (const auto& m : wall.machines) machine_list += (machine_list.empty() ? "" : "; ") + m;
     if (wall.runs_without_machine > 0)

@@ -18,6 +18,7 @@
 
 #include "apps/commands.h"
 #include "apps/initial_state.h"
+#include "apps/pause_meter.h"
 #include "apps/sweep/summary_numbers.h"
 #include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
@@ -157,6 +158,9 @@ std::optional<std::time_t> parse_utc(const std::string& text) {
   return timegm(&tm);
 }
 
+// A stop or finish line's note of the time the run was stopped (PauseMeter).
+constexpr const char* kPausedText = "paused (SIGSTOP), not counted in the pace";
+
 // The log line that records a killed run (record_killed_run) ends it, so it is recorded once.
 constexpr const char* kKilledRecorded = "killed run recorded in wall.json";
 
@@ -181,8 +185,13 @@ std::optional<LoggedRun> last_logged_run(const fs::path& log, const std::string&
     } else if (what.rfind("stopped at t = ", 0) == 0 && last) {
       double to = 0.0, seconds = 0.0;
       if (std::sscanf(what.c_str(), "stopped at t = %lf tau after %lf s", &to, &seconds) == 2) {
+        // The pace leaves out the time it was stopped.
+        double paused = 0.0;
+        const auto comma = what.find(", ");
+        if (comma != std::string::npos && what.find(kPausedText) != std::string::npos)
+          std::sscanf(what.c_str() + comma, ", %lf s of it", &paused);
         last->to_time = to;
-        last->seconds = seconds;
+        last->seconds = seconds - paused;
         last->ended = true;
       }
     } else if ((what.rfind("run finished in ", 0) == 0 || what.rfind(kKilledRecorded, 0) == 0) && last) {
@@ -212,8 +221,10 @@ std::string machine_text() {
   return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
 }
 
-void record_run(const Case& c, double from_time, double to_time, double seconds, int threads, int jobs,
-                const std::string& ended) {
+// paused: seconds of `seconds` the run was stopped (PauseMeter); none for a
+// run not timed by this process (killed, timed from the log).
+void record_run(const Case& c, double from_time, double to_time, double seconds, std::optional<double> paused,
+                int threads, int jobs, const std::string& ended) {
   const fs::path path = wall_record(c), partial = path.string() + ".partial";
   io::Json record = fs::exists(path) ? io::Json::parse(read_text(path), path.string()) : io::Json::object();
   io::Json run = io::Json::object();
@@ -221,6 +232,7 @@ void record_run(const Case& c, double from_time, double to_time, double seconds,
   run["from_time"] = from_time;
   run["to_time"] = to_time;
   run["wall_seconds"] = seconds;
+  if (paused) run["paused_seconds"] = *paused;
   if (threads > 0) run["threads"] = threads;
   if (jobs > 0) run["jobs"] = jobs;
   run["machine"] = machine_text();
@@ -240,7 +252,8 @@ void record_killed_run(const Plan& plan, const Case& c, const fs::path& traj) {
   const TrajectoryInfo info = inspect_trajectory(traj, c.scene);
   if (info.state != TrajectoryState::kContinuable && info.state != TrajectoryState::kComplete) return;
   record_run(c, logged->from_time, info.last_time, std::max(0.0, std::difftime(st.st_mtime, logged->started)),
-             0, 0, "killed (timed from its sweep.log start line to run.h5's last write), recorded");
+             std::nullopt, 0, 0,
+             "killed (timed from its sweep.log start line to run.h5's last write), recorded");
   log_line(plan.out, c.dir.filename().string() + ": " + kKilledRecorded +
                          " (its start line has no stop line), timed to run.h5's last write (t = " +
                          number_text(info.last_time) + " tau)");
@@ -276,7 +289,10 @@ WallRecord read_wall(const Case& c, const io::Json& case_info) {
     const io::Json* s = run.find("wall_seconds");
     if (s == nullptr || !s->is_number())
       throw std::runtime_error(wall_record(c).string() + ": a run without a number \"wall_seconds\"");
-    w.seconds += s->as_number();
+    const io::Json* p = run.find("paused_seconds");
+    const double paused = p != nullptr && p->is_number() ? p->as_number() : 0.0;
+    w.seconds += s->as_number() - paused;
+    w.paused_seconds += paused;
     ++w.runs;
     const io::Json* m = run.find("machine");
     if (m == nullptr || !m->is_string())
@@ -675,6 +691,7 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
     options.progress = progress_printer(name);
     options.stop = stop;
     const auto t0 = std::chrono::steady_clock::now();
+    const PauseMeter pauses;
     double t_start = before.last_time;
     sim::RunSummary s;
     // The case's length, not the stored one: a longer window lengthens the run.
@@ -703,20 +720,23 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
       s = sim::run_chute(c.scene, options);
       run["action"] = "ran";
     }
-    const double seconds = seconds_since(t0);
+    const double seconds = seconds_since(t0), paused = pauses.seconds();
+    const std::string paused_text =
+        paused > 0.0 ? ", " + number_text(std::round(paused)) + " s of it " + kPausedText : "";
     if (s.stopped) {
-      record_run(c, t_start, s.final_time, seconds, threads, jobs, "stopped");
+      record_run(c, t_start, s.final_time, seconds, paused, threads, jobs, "stopped");
       log_line(plan.out, name + ": stopped at t = " + number_text(s.final_time) + " tau after " +
-                             number_text(std::round(seconds)) + " s");
+                             number_text(std::round(seconds)) + " s" + paused_text);
       return false;
     }
-    record_run(c, t_start, s.final_time, seconds, threads, jobs, "finished");
+    record_run(c, t_start, s.final_time, seconds, paused, threads, jobs, "finished");
     run["wall_seconds"] = seconds;
+    run["paused_seconds"] = paused;
     run["machine"] = machine_text();
     run["particle_steps_per_second"] = s.particle_steps_per_second;
     run["settle_steps"] = s.settle_steps;
     run["flow_steps"] = s.flow_steps;
-    log_line(plan.out, name + ": run finished in " + number_text(std::round(seconds)) + " s");
+    log_line(plan.out, name + ": run finished in " + number_text(std::round(seconds)) + " s" + paused_text);
   } else {
     run["action"] = "trajectory already complete";
   }
@@ -1045,7 +1065,10 @@ void print_status(const Plan& plan, const std::vector<Case>& cases, std::ostream
       if (fs::exists(wall_record(c))) {
         const WallRecord w = read_wall(c, io::Json{});
         out << "      wall time of its recorded runs (wall.json): " << short_number(w.seconds / 3600, 3)
-            << " h over " << w.runs << (w.runs == 1 ? " run\n" : " runs\n");
+            << " h over " << w.runs << (w.runs == 1 ? " run" : " runs");
+        if (w.paused_seconds > 0)
+          out << ", not counting " << short_number(w.paused_seconds / 3600, 3) << " h paused";
+        out << "\n";
       }
     } catch (const std::exception&) {
       // Unreadable files: the state line above already says what is wrong.
@@ -1182,6 +1205,7 @@ void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases) {
 
 WallRecord& WallRecord::operator+=(const WallRecord& other) {
   seconds += other.seconds;
+  paused_seconds += other.paused_seconds;
   runs += other.runs;
   runs_without_machine += other.runs_without_machine;
   for (const auto& m : other.machines) add_machine(*this, m);

@@ -111,7 +111,8 @@ void ingest_liggghts_cases(const Plan& plan, const std::vector<Case>& cases);
 
 // Every recorded run of a case (case/wall.json, else case.json's one run).
 struct WallRecord {
-  double seconds = 0.0;
+  double seconds = 0.0;         // net of the pauses
+  double paused_seconds = 0.0;  // stopped (SIGSTOP) during the runs, where measured
   std::size_t runs = 0;
   std::vector<std::string> machines;  // as recorded, each once
   std::size_t runs_without_machine = 0;

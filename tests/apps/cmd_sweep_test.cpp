@@ -705,6 +705,59 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   EXPECT_EQ(read_text(dir / "status3.txt"), moved(finished));
 }
 
+// A sweep stopped with SIGSTOP for 3 s and continued: wall.json records the
+// pause apart from the run's wall time, the stop line says it, and --status
+// leaves it out of the case's wall time and of the pace it times the rest by.
+TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
+  const fs::path dir = scratch("pause"), out = dir / "out";
+  const pid_t pid = start_sweep(
+      kScene + " --vary lubricant.number_ratio=0" + kShort + " --set run.duration=1000 --out " + out.string(),
+      dir / "run.txt");
+  ASSERT_GE(pid, 0);
+  const bool running = wait_for_frames(out / kCase0 / "run.h5", 2, [] { return true; });
+  kill(pid, SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  kill(pid, SIGCONT);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(running) << read_text(dir / "run.txt");
+  ASSERT_TRUE(WIFEXITED(status)) << read_text(dir / "run.txt");
+  const io::Json record = io::Json::parse(read_text(out / kCase0 / "wall.json"), "wall.json");
+  ASSERT_EQ(record.find("runs")->as_array().size(), 1u) << record.dump();
+  const io::Json& run = record.find("runs")->as_array()[0];
+  const double wall = at(run, {"wall_seconds"}), paused = at(run, {"paused_seconds"});
+  EXPECT_NEAR(paused, 3.0, 0.5) << record.dump();
+  EXPECT_GT(wall - paused, 0.9) << "the second it ran after the pause, and the time before it";
+  const std::string log = read_text(out / "sweep.log");
+  double t_logged = 0.0, logged_wall = 0.0, logged_paused = 0.0;
+  ASSERT_EQ(std::sscanf(log.c_str() + log.find(kCase0 + ": stopped at t = ") + kCase0.size(),
+                        ": stopped at t = %lf tau after %lf s, %lf s of it paused", &t_logged, &logged_wall,
+                        &logged_paused),
+            3)
+      << log;
+  EXPECT_EQ(logged_wall, std::round(wall));
+  EXPECT_EQ(logged_paused, std::round(paused));
+  ASSERT_EQ(sweep("--status " + out.string(), dir / "status.txt"), 0) << read_text(dir / "status.txt");
+  const std::string status_text = read_text(dir / "status.txt");
+  const auto text = [](double x, int digits) {
+    std::ostringstream t;
+    t.precision(digits);
+    t << x;
+    return t.str();
+  };
+  EXPECT_NE(
+      status_text.find("wall time of its recorded runs (wall.json): " + text((wall - paused) / 3600, 3) +
+                       " h over 1 run, not counting " + text(paused / 3600, 3) + " h paused\n"),
+      std::string::npos)
+      << status_text;
+  EXPECT_NE(status_text.find("its last run (sweep.log): 0 -> " + text(t_logged, 6) + " tau in " +
+                             text(logged_wall - logged_paused, 6) + " s with the filling"),
+            std::string::npos)
+      << status_text;
+}
+
 TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   ASSERT_EQ(status_, 0);
   const fs::path dir = scratch("resume"), killed = dir / "out";

@@ -1,0 +1,71 @@
+// PauseMeter: the time the process was stopped (SIGSTOP until SIGCONT), and
+// nothing while it runs, sleeps or is stopped for less than the threshold.
+#include "apps/pause_meter.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+namespace powderflow::apps {
+namespace {
+
+using namespace std::chrono_literals;
+
+// A child stops this process and continues it `pause` later, as a session
+// does with `kill -STOP` / `kill -CONT`.
+void stopped_for(std::chrono::milliseconds pause) {
+  const pid_t parent = getpid();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    kill(parent, SIGSTOP);
+    const timespec t{static_cast<time_t>(pause.count() / 1000),
+                     static_cast<long>(pause.count() % 1000) * 1000000L};
+    nanosleep(&t, nullptr);
+    kill(parent, SIGCONT);
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+}
+
+TEST(PauseMeter, CountsTheTimeTheProcessWasStopped) {
+  const PauseMeter meter;
+  std::this_thread::sleep_for(300ms);
+  stopped_for(3000ms);
+  std::this_thread::sleep_for(600ms);  // a tick after the continue
+  EXPECT_NEAR(meter.seconds(), 3.0, 0.4);
+}
+
+TEST(PauseMeter, CountsNothingWhileTheProcessRunsOrSleeps) {
+  const PauseMeter meter;
+  std::atomic<bool> done{false};
+  std::vector<std::jthread> busy;  // both cores busy, as a run keeps them
+  for (unsigned k = 0; k < std::max(2u, std::thread::hardware_concurrency()); ++k) {
+    busy.emplace_back([&done] {
+      volatile double x = 0;
+      while (!done.load()) x = x + 1.0;
+    });
+  }
+  std::this_thread::sleep_for(1500ms);
+  done = true;
+  busy.clear();
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(meter.seconds(), 0.0);
+}
+
+TEST(PauseMeter, AStopShorterThanTheThresholdIsNotAPause) {
+  const PauseMeter meter(100ms, 2000ms);
+  stopped_for(1000ms);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(meter.seconds(), 0.0);
+}
+
+}  // namespace
+}  // namespace powderflow::apps
