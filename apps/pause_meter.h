@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <thread>
 
@@ -16,9 +17,11 @@ namespace powderflow::apps {
 // after the first reading and the second follows its end: counted less half a tick).
 // A stopped process stops all its threads, so the gap is the pause; a thread
 // merely kept waiting by a busy machine is late by far less than the threshold.
+// `on_pause` (if any) hears each pause's seconds as it ends, on that thread.
 class PauseMeter {
  public:
-  explicit PauseMeter(std::chrono::milliseconds tick = std::chrono::milliseconds(250),
+  explicit PauseMeter(std::function<void(double)> on_pause = {},
+                      std::chrono::milliseconds tick = std::chrono::milliseconds(250),
                       std::chrono::milliseconds threshold = std::chrono::milliseconds(2000));
 
   // Seconds paused so far (a pause still going on is not counted until it ends).

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iostream>
@@ -144,7 +145,8 @@ struct LoggedRun {
   std::time_t started = 0;
   double from_time = 0.0;  // tau of flow at the start; a fresh run starts with the filling
   bool with_filling = false;
-  std::optional<double> to_time, seconds;  // from the stop line
+  std::optional<double> to_time, seconds;  // from the stop line, net of its pauses
+  double paused = 0.0;                     // the pause lines' seconds so far
   bool ended = false;                      // a stop or finish line
 };
 
@@ -158,8 +160,10 @@ std::optional<std::time_t> parse_utc(const std::string& text) {
   return timegm(&tm);
 }
 
-// A stop or finish line's note of the time the run was stopped (PauseMeter).
+// A stop or finish line's note of the time the run was stopped (PauseMeter),
+// and the line each pause writes as it ends.
 constexpr const char* kPausedText = "paused (SIGSTOP), not counted in the pace";
+constexpr const char* kPauseLine = "was paused (SIGSTOP) for ";
 
 // The log line that records a killed run (record_killed_run) ends it, so it is recorded once.
 constexpr const char* kKilledRecorded = "killed run recorded in wall.json";
@@ -176,12 +180,15 @@ std::optional<LoggedRun> last_logged_run(const fs::path& log, const std::string&
     if (!started) continue;
     const std::string what = line.substr(at + tag.size());
     if (what == "running") {
-      last = LoggedRun{*started, 0.0, true, std::nullopt, std::nullopt, false};
+      last = LoggedRun{*started, 0.0, true, std::nullopt, std::nullopt, 0.0, false};
     } else if (what.rfind("continuing from ", 0) == 0) {
       double from = 0.0;
       const auto t = what.find("(t = ");
       if (t == std::string::npos || std::sscanf(what.c_str() + t, "(t = %lf", &from) != 1) continue;
-      last = LoggedRun{*started, from, false, std::nullopt, std::nullopt, false};
+      last = LoggedRun{*started, from, false, std::nullopt, std::nullopt, 0.0, false};
+    } else if (what.rfind(kPauseLine, 0) == 0 && last && !last->ended) {
+      double paused = 0.0;
+      if (std::sscanf(what.c_str() + std::strlen(kPauseLine), "%lf", &paused) == 1) last->paused += paused;
     } else if (what.rfind("stopped at t = ", 0) == 0 && last) {
       double to = 0.0, seconds = 0.0;
       if (std::sscanf(what.c_str(), "stopped at t = %lf tau after %lf s", &to, &seconds) == 2) {
@@ -691,7 +698,10 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
     options.progress = progress_printer(name);
     options.stop = stop;
     const auto t0 = std::chrono::steady_clock::now();
-    const PauseMeter pauses;
+    const PauseMeter pauses([&plan, name](double paused) {
+      log_line(plan.out,
+               name + ": " + kPauseLine + number_text(std::round(paused)) + " s, not counted in the pace");
+    });
     double t_start = before.last_time;
     sim::RunSummary s;
     // The case's length, not the stored one: a longer window lengthens the run.
@@ -1012,7 +1022,7 @@ std::optional<std::string> remaining_text(const Plan& plan, const Case& c) {
     struct stat st {};
     if (stat(traj.c_str(), &st) == 0) {
       tau = t_now - logged->from_time;
-      seconds = std::difftime(st.st_mtime, logged->started);
+      seconds = std::difftime(st.st_mtime, logged->started) - logged->paused;
       which = "this run so far";
     }
   } else if (run.state != TrajectoryState::kContinuable && logged->seconds) {

@@ -706,10 +706,12 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
 }
 
 // A sweep stopped with SIGSTOP for 3 s and continued: wall.json records the
-// pause apart from the run's wall time, the stop line says it, and --status
-// leaves it out of the case's wall time and of the pace it times the rest by.
+// pause apart from the run's wall time, sweep.log's pause and stop lines say
+// it, and --status leaves it out of the case's wall time and of the pace it
+// times the rest by, both while the run goes on and after it stopped.
 TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
   const fs::path dir = scratch("pause"), out = dir / "out";
+  const std::time_t started = std::time(nullptr);
   const pid_t pid = start_sweep(
       kScene + " --vary lubricant.number_ratio=0" + kShort + " --set run.duration=1000 --out " + out.string(),
       dir / "run.txt");
@@ -719,10 +721,22 @@ TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
   std::this_thread::sleep_for(std::chrono::seconds(3));
   kill(pid, SIGCONT);
   std::this_thread::sleep_for(std::chrono::seconds(1));
+  // While it runs on, --status times it so far without the pause (sweep.log's pause line).
+  ASSERT_EQ(sweep("--status " + out.string(), dir / "running.txt"), 0) << read_text(dir / "running.txt");
+  const double since_start = std::difftime(std::time(nullptr), started);
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(running) << read_text(dir / "run.txt");
+  const std::string running_text = read_text(dir / "running.txt");
+  const auto so_far = running_text.find("this run so far (sweep.log): 0 -> ");
+  ASSERT_NE(so_far, std::string::npos) << running_text;
+  double t_so_far = 0.0, seconds_so_far = 0.0;
+  ASSERT_EQ(std::sscanf(running_text.c_str() + so_far, "this run so far (sweep.log): 0 -> %lf tau in %lf s",
+                        &t_so_far, &seconds_so_far),
+            2)
+      << running_text;
+  EXPECT_LE(seconds_so_far, since_start - 1.5) << running_text;
   ASSERT_TRUE(WIFEXITED(status)) << read_text(dir / "run.txt");
   const io::Json record = io::Json::parse(read_text(out / kCase0 / "wall.json"), "wall.json");
   ASSERT_EQ(record.find("runs")->as_array().size(), 1u) << record.dump();
@@ -739,6 +753,10 @@ TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
       << log;
   EXPECT_EQ(logged_wall, std::round(wall));
   EXPECT_EQ(logged_paused, std::round(paused));
+  EXPECT_NE(log.find(kCase0 + ": was paused (SIGSTOP) for " +
+                     std::to_string(static_cast<int>(std::round(paused))) + " s, not counted in the pace\n"),
+            std::string::npos)
+      << log;
   ASSERT_EQ(sweep("--status " + out.string(), dir / "status.txt"), 0) << read_text(dir / "status.txt");
   const std::string status_text = read_text(dir / "status.txt");
   const auto text = [](double x, int digits) {

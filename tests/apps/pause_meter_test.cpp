@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -36,11 +37,19 @@ void stopped_for(std::chrono::milliseconds pause) {
 }
 
 TEST(PauseMeter, CountsTheTimeTheProcessWasStopped) {
-  const PauseMeter meter;
+  std::mutex mutex;
+  std::vector<double> heard;
+  const PauseMeter meter([&](double pause) {
+    const std::lock_guard lock(mutex);
+    heard.push_back(pause);
+  });
   std::this_thread::sleep_for(300ms);
   stopped_for(3000ms);
   std::this_thread::sleep_for(600ms);  // a tick after the continue
-  EXPECT_NEAR(meter.seconds(), 3.0, 0.4);
+  EXPECT_NEAR(meter.seconds(), 3.0, 0.2);
+  const std::lock_guard lock(mutex);
+  ASSERT_EQ(heard.size(), 1u);
+  EXPECT_EQ(heard[0], meter.seconds());
 }
 
 TEST(PauseMeter, CountsNothingWhileTheProcessRunsOrSleeps) {
@@ -61,7 +70,7 @@ TEST(PauseMeter, CountsNothingWhileTheProcessRunsOrSleeps) {
 }
 
 TEST(PauseMeter, AStopShorterThanTheThresholdIsNotAPause) {
-  const PauseMeter meter(100ms, 2000ms);
+  const PauseMeter meter({}, 100ms, 2000ms);
   stopped_for(1000ms);
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(meter.seconds(), 0.0);
