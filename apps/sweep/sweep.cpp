@@ -228,10 +228,10 @@ std::string machine_text() {
   return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
 }
 
-// paused: seconds of `seconds` the run was stopped (PauseMeter); none for a
-// run not timed by this process (killed, timed from the log).
-void record_run(const Case& c, double from_time, double to_time, double seconds, std::optional<double> paused,
-                int threads, int jobs, const std::string& ended) {
+// paused: seconds of `seconds` the run was stopped (PauseMeter; for a run
+// killed at once, its pause lines in sweep.log).
+void record_run(const Case& c, double from_time, double to_time, double seconds, double paused, int threads,
+                int jobs, const std::string& ended) {
   const fs::path path = wall_record(c), partial = path.string() + ".partial";
   io::Json record = fs::exists(path) ? io::Json::parse(read_text(path), path.string()) : io::Json::object();
   io::Json run = io::Json::object();
@@ -239,7 +239,7 @@ void record_run(const Case& c, double from_time, double to_time, double seconds,
   run["from_time"] = from_time;
   run["to_time"] = to_time;
   run["wall_seconds"] = seconds;
-  if (paused) run["paused_seconds"] = *paused;
+  run["paused_seconds"] = paused;
   if (threads > 0) run["threads"] = threads;
   if (jobs > 0) run["jobs"] = jobs;
   run["machine"] = machine_text();
@@ -259,7 +259,7 @@ void record_killed_run(const Plan& plan, const Case& c, const fs::path& traj) {
   const TrajectoryInfo info = inspect_trajectory(traj, c.scene);
   if (info.state != TrajectoryState::kContinuable && info.state != TrajectoryState::kComplete) return;
   record_run(c, logged->from_time, info.last_time, std::max(0.0, std::difftime(st.st_mtime, logged->started)),
-             std::nullopt, 0, 0,
+             logged->paused, 0, 0,
              "killed (timed from its sweep.log start line to run.h5's last write), recorded");
   log_line(plan.out, c.dir.filename().string() + ": " + kKilledRecorded +
                          " (its start line has no stop line), timed to run.h5's last write (t = " +
