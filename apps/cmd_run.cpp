@@ -13,6 +13,7 @@
 
 #include "apps/command_line.h"
 #include "apps/commands.h"
+#include "apps/pause_meter.h"
 #include "apps/stop_signal.h"
 #include "io/scene.h"
 #include "sim/chute_run.h"
@@ -91,14 +92,19 @@ class ProgressBar {
   Clock::time_point phase_start_{}, last_{};
 };
 
-void print_summary(const sim::RunSummary& s, const std::string& path) {
+// paused: seconds the run was stopped (PauseMeter), left out of its rate.
+void print_summary(const sim::RunSummary& s, const std::string& path, double paused) {
   std::cout << "run summary (" << path << ")\n";
   for (int k = 0; k < io::kNumSpecies; ++k) {
     std::cout << "  " << io::kSpeciesNames[k] << " particles: " << s.count[k] << "\n";
   }
   std::cout << "  steps: " << s.settle_steps << " filling + " << s.flow_steps << " flow\n"
-            << "  wall time: " << duration_text(s.wall_seconds) << " (" << s.wall_seconds << " s)\n"
-            << "  particle-steps/s: " << s.particle_steps_per_second << " (mobile particles)\n"
+            << "  wall time: " << duration_text(s.wall_seconds) << " (" << s.wall_seconds << " s";
+  if (paused > 0.0) std::cout << ", of it " << paused << " s paused (SIGSTOP)";
+  std::cout << ")\n"
+            << "  particle-steps/s: "
+            << rate_without_pause(s.particle_steps_per_second, s.stepping_seconds, paused)
+            << " (mobile particles" << (paused > 0.0 ? ", while it ran" : "") << ")\n"
             << "  neighbour-list rebuilds: " << s.neighbor_rebuilds << "\n"
             << "  drained (fell out of the chute): " << s.drained << "\n"
             << "  recycled (fell out and re-entered above the flow, bed.drain = recycle): " << s.recycled
@@ -169,6 +175,7 @@ int cmd_run(const Args& args) {
       "\npowderflow run: stopping at the next frame, with a checkpoint; signal again to kill now\n");
 
   sim::RunSummary summary;
+  const PauseMeter pauses;
   try {
     const bool checkpoint_only = vm.count("checkpoint-only") > 0;
     if (checkpoint_only && (restart.empty() || output.empty())) {
@@ -201,7 +208,7 @@ int cmd_run(const Args& args) {
     throw;
   }
   bar.end_line();
-  print_summary(summary, options.output);
+  print_summary(summary, options.output, pauses.seconds());
   if (summary.stopped) {
     std::cerr << "powderflow run: stopped by signal " << stop_signal() << " at t = " << summary.final_time
               << " tau; continue with powderflow run --restart " << options.output << "\n";

@@ -34,4 +34,10 @@ class PauseMeter {
   std::jthread thread_;  // last: it uses the members above; its destructor stops and joins it
 };
 
+// A rate per second of `seconds` (a run's particle-steps per second of its
+// stepping) counted per second it ran, `paused` of them left out.
+inline double rate_without_pause(double rate, double seconds, double paused) {
+  return seconds > paused ? rate * seconds / (seconds - paused) : rate;
+}
+
 }  // namespace powderflow::apps

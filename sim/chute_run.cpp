@@ -185,6 +185,7 @@ void finish(const Engine& engine, io::H5mdWriter& writer, RunSummary& summary, C
   writer.close();
   fill_summary_counts(engine, summary);
   summary.wall_seconds = seconds_since(t_start);
+  summary.stepping_seconds = stepping_seconds;
   const double steps = static_cast<double>(summary.settle_steps + summary.flow_steps);
   summary.particle_steps_per_second =
       stepping_seconds > 0.0 ? steps * static_cast<double>(mobile_count(engine)) / stepping_seconds : 0.0;

@@ -52,7 +52,8 @@ struct RunSummary {
   std::array<std::size_t, io::kNumSpecies> count{};  // per species code
   std::int64_t settle_steps = 0, flow_steps = 0;     // performed by this call
   double wall_seconds = 0.0;
-  double particle_steps_per_second = 0.0;  // mobile particle-steps / wall s
+  double stepping_seconds = 0.0;           // of wall_seconds, in the step loops (not writing frames)
+  double particle_steps_per_second = 0.0;  // mobile particle-steps / stepping_seconds
   std::size_t frames_written = 0;          // by this call
   std::size_t neighbor_rebuilds = 0;       // by this call
   std::size_t frames_in_file = 0;

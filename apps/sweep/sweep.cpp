@@ -743,7 +743,8 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
     run["wall_seconds"] = seconds;
     run["paused_seconds"] = paused;
     run["machine"] = machine_text();
-    run["particle_steps_per_second"] = s.particle_steps_per_second;
+    run["particle_steps_per_second"] =
+        rate_without_pause(s.particle_steps_per_second, s.stepping_seconds, paused);
     run["settle_steps"] = s.settle_steps;
     run["flow_steps"] = s.flow_steps;
     log_line(plan.out, name + ": run finished in " + number_text(std::round(seconds)) + " s" + paused_text);

@@ -76,5 +76,12 @@ TEST(PauseMeter, AStopShorterThanTheThresholdIsNotAPause) {
   EXPECT_EQ(meter.seconds(), 0.0);
 }
 
+// A rate over the time that ran: 100 per second over 10 s of which 5 paused is 200.
+TEST(PauseMeter, RateWithoutPauseCountsOnlyTheTimeThatRan) {
+  EXPECT_DOUBLE_EQ(rate_without_pause(100.0, 10.0, 5.0), 200.0);
+  EXPECT_DOUBLE_EQ(rate_without_pause(100.0, 10.0, 0.0), 100.0);
+  EXPECT_DOUBLE_EQ(rate_without_pause(100.0, 10.0, 12.0), 100.0) << "a pause longer than the time timed";
+}
+
 }  // namespace
 }  // namespace powderflow::apps

@@ -302,17 +302,19 @@ TEST(ChuteRun, AStopRequestEndsAtTheNextFrameWithACheckpoint) {
 
 // SIGTERM to `powderflow run`: it stops at its next frame, exits 128 + 15,
 // and the file continues with --restart (its last frame is its checkpoint).
+// A SIGSTOP pause before it is reported apart from the wall time.
 TEST(ChuteRun, SigtermStopsTheCommandAtAFrameItCanContinueFrom) {
   const fs::path dir = temp_dir();
   const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
-  const fs::path out = dir / "term.h5", log = dir / "term.log", status = dir / "term.status";
+  const fs::path out = dir / "term.h5", log = dir / "term.log", status = dir / "term.status",
+                 report = dir / "term.stdout";
   const std::string run = std::string(POWDERFLOW_BINARY) + " run " + demo + " -o " + out.string() +
                           " --force --set fill.settle_time=0 --set run.output_interval=0.001"
                           " --set run.flush_every=1000 --set run.duration=100";
   // A background shell starts the run, records its pid, and its exit status once it ends.
   const fs::path pid = dir / "pid";
-  ASSERT_EQ(std::system(("(" + run + " 2> " + log.string() + " & echo $! > " + pid.string() +
-                         "; wait $!; echo $? > " + status.string() + ") &")
+  ASSERT_EQ(std::system(("(" + run + " > " + report.string() + " 2> " + log.string() + " & echo $! > " +
+                         pid.string() + "; wait $!; echo $? > " + status.string() + ") &")
                             .c_str()),
             0);
   const auto read = [](const fs::path& p) {
@@ -323,10 +325,21 @@ TEST(ChuteRun, SigtermStopsTheCommandAtAFrameItCanContinueFrom) {
   // settling the flow starts at once, and its first frame is written).
   for (int k = 0; k < 1200 && read(log).find("neighbour list") == std::string::npos; ++k) ::usleep(50000);
   ASSERT_NE(read(log).find("neighbour list"), std::string::npos) << read(log);
+  // Stopped for 3 s first (as a session frees the cores): the summary says so.
+  ASSERT_EQ(std::system(("kill -STOP $(cat " + pid.string() + ") && sleep 3 && kill -CONT $(cat " +
+                         pid.string() + ") && sleep 0.5")
+                            .c_str()),
+            0);
   ASSERT_EQ(std::system(("kill -TERM $(cat " + pid.string() + ")").c_str()), 0);
   for (int k = 0; k < 1200 && read(status).empty(); ++k) ::usleep(50000);
   EXPECT_EQ(std::atoi(read(status).c_str()), 128 + SIGTERM) << read(log);
   EXPECT_NE(read(log).find("stopped by signal 15"), std::string::npos) << read(log);
+  const std::string summary = read(report);
+  const auto paused_at = summary.find(" s, of it ");
+  ASSERT_NE(paused_at, std::string::npos) << summary;
+  EXPECT_NEAR(std::atof(summary.c_str() + paused_at + 10), 3.0, 0.5) << summary;
+  EXPECT_NE(summary.find(" s paused (SIGSTOP))\n  particle-steps/s: "), std::string::npos) << summary;
+  EXPECT_NE(summary.find("(mobile particles, while it ran)"), std::string::npos) << summary;
   {
     const io::H5mdReader reader(out.string());
     ASSERT_GT(reader.num_frames(), 0u);
