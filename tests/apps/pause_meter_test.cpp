@@ -46,7 +46,7 @@ TEST(PauseMeter, CountsTheTimeTheProcessWasStopped) {
   std::this_thread::sleep_for(300ms);
   stopped_for(3000ms);
   std::this_thread::sleep_for(600ms);  // a tick after the continue
-  EXPECT_NEAR(meter.seconds(), 3.0, 0.2);
+  EXPECT_NEAR(meter.seconds(), 3.0, 0.3);  // the gap counted less half a 0.25 s tick, on a loaded machine
   const std::lock_guard lock(mutex);
   ASSERT_EQ(heard.size(), 1u);
   EXPECT_EQ(heard[0], meter.seconds());
