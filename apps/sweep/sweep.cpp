@@ -24,6 +24,7 @@
 #include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
 #include "sim/chute_run.h"
+#include "sim/engine.h"
 #include "viz/display.h"
 
 namespace fs = std::filesystem;
@@ -343,7 +344,10 @@ void analyze_into(const Case& c, std::vector<std::string> args, std::optional<do
 // The analysis of this machine's trajectory segment into carry/segment-STEP/
 // (replaced if it exists: analysing the same file again gives the same folder),
 // without the per-particle coverage (the largest file; carried folders are committed).
-void analyze_segment(const Case& c, const fs::path& traj, std::optional<double> from) {
+// `to`: the segment's end where its frames run past its checkpoint (the next
+// segment starts from the checkpoint and writes those times again).
+void analyze_segment(const Case& c, const fs::path& traj, std::optional<double> from,
+                     std::optional<double> to = std::nullopt) {
   std::int64_t first_step = 0;
   {
     const io::H5mdReader reader(traj.string());
@@ -355,6 +359,7 @@ void analyze_segment(const Case& c, const fs::path& traj, std::optional<double> 
   fs::remove_all(partial);
   std::vector<std::string> args = {traj.string(), "--out", partial.string()};
   if (from) args.insert(args.end(), {"--from", number_text(*from)});
+  if (to) args.insert(args.end(), {"--to", number_text(*to)});
   cmd_analyze(args);
   fs::remove(partial / "coverage_particles.csv");
   fs::remove_all(final_dir);
@@ -707,28 +712,35 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
     // The case's length, not the stored one: a longer window lengthens the run.
     const std::vector<std::string> run_length = {"run.duration=" + number_text(c.scene.duration),
                                                  "run.after_steady=" + number_text(c.scene.after_steady)};
-    if (from_carry) {
-      log_line(plan.out, name + ": continuing from carry/checkpoint.h5 (t = " +
-                             number_text(before.last_time) + " tau) into a new run.h5");
-      options.restart_overrides = run_length;
-      options.overwrite = true;  // none, or a segment killed before its first flush
-      s = sim::continue_chute_into(carried_checkpoint(c).string(), options);
-      run["action"] = "continued from the carried checkpoint";
-    } else if (before.state == TrajectoryState::kContinuable) {
-      // Its frames may run past the checkpoint (a kill between the two): name the checkpoint's time.
-      const double t_checkpoint = io::H5mdReader(traj.string()).read_checkpoint().frame.time;
-      log_line(plan.out, name + ": continuing from its checkpoint (t = " + number_text(t_checkpoint) +
-                             " tau; frames written to t = " + number_text(before.last_time) + " tau)");
-      t_start = t_checkpoint;
-      options.restart_overrides = run_length;
-      s = sim::continue_chute(traj.string(), options);
-      run["action"] = "continued";
-    } else {
-      log_line(plan.out, name + ": running");
-      t_start = 0.0;
-      options.overwrite = true;  // a missing file, or one killed before its first checkpoint
-      s = sim::run_chute(c.scene, options);
-      run["action"] = "ran";
+    try {
+      if (from_carry) {
+        log_line(plan.out, name + ": continuing from carry/checkpoint.h5 (t = " +
+                               number_text(before.last_time) + " tau) into a new run.h5");
+        options.restart_overrides = run_length;
+        options.overwrite = true;  // none, or a segment killed before its first flush
+        s = sim::continue_chute_into(carried_checkpoint(c).string(), options);
+        run["action"] = "continued from the carried checkpoint";
+      } else if (before.state == TrajectoryState::kContinuable) {
+        // Its frames may run past the checkpoint (a kill between the two): name the checkpoint's time.
+        const double t_checkpoint = io::H5mdReader(traj.string()).read_checkpoint().frame.time;
+        log_line(plan.out, name + ": continuing from its checkpoint (t = " + number_text(t_checkpoint) +
+                               " tau; frames written to t = " + number_text(before.last_time) + " tau)");
+        t_start = t_checkpoint;
+        options.restart_overrides = run_length;
+        s = sim::continue_chute(traj.string(), options);
+        run["action"] = "continued";
+      } else {
+        log_line(plan.out, name + ": running");
+        t_start = 0.0;
+        options.overwrite = true;  // a missing file, or one killed before its first checkpoint
+        s = sim::run_chute(c.scene, options);
+        run["action"] = "ran";
+      }
+    } catch (const sim::StabilityError&) {
+      // Its frames are flushed to the stop; its time is the case's (the error is logged by run_cases).
+      record_run(c, t_start, inspect_trajectory(traj, c.scene).last_time, seconds_since(t0), pauses.seconds(),
+                 threads, jobs, "failed (stability stop)");
+      throw;
     }
     const double seconds = seconds_since(t0), paused = pauses.seconds();
     const std::string paused_text =
@@ -882,7 +894,7 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
       continue;
     }
     std::optional<double> steady_time;
-    double last_frame_time = 0;
+    double last_frame_time = 0, checkpoint_time = 0;
     std::int64_t first_step = 0;
     {
       const io::H5mdReader reader(traj.string());
@@ -891,13 +903,19 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
         last_frame_time = reader.times().back();
         first_step = reader.steps().front();
       }
+      checkpoint_time = reader.has_checkpoint() ? reader.read_checkpoint().frame.time : last_frame_time;
     }
     record_killed_run(plan, c, traj);
     fs::create_directories(c.dir / "carry");
     write_text(c.dir / "scene.ini", io::to_ini(c.scene));
     // Only frames of the averaging window are worth carrying as an analysis.
-    const bool has_window = steady_time && last_frame_time >= *steady_time;
-    if (has_window) analyze_segment(c, traj, std::nullopt);
+    // Frames past the checkpoint (a kill or a stability stop between the two) are
+    // written again by the continuation: this segment's analysis ends at the checkpoint.
+    const bool has_window = steady_time && checkpoint_time >= *steady_time;
+    if (has_window)
+      analyze_segment(
+          c, traj, std::nullopt,
+          last_frame_time > checkpoint_time ? std::optional<double>(checkpoint_time) : std::nullopt);
     write_carried_checkpoint(c, traj);
     // The checkpoint's time, which the last frame's may pass (a kill or a stability stop between the two).
     const double t_carried = io::H5mdReader(carried_checkpoint(c).string()).times().back();
