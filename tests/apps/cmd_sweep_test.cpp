@@ -1004,6 +1004,56 @@ TEST(SweepArguments, ABadWallRecordIsAClearErrorBeforeTheRun) {
   }
 }
 
+// A run that ends in a stability stop after its steady state (any overlap at
+// all is too much: the bulk lands on the bed at 0.3976 tau), two frames past
+// its last checkpoint (checkpoints every 3 frames): the failed run is in
+// wall.json once, to its last frame, and --park carries the checkpoint with a
+// segment analysis that ends there, since the continuation writes those
+// frames again (merge refuses overlapping segments).
+TEST(Sweep, AStabilityStopIsRecordedAndParkedAtItsCheckpoint) {
+  const fs::path dir = scratch("stability_stop"), out = dir / "out";
+  const std::string plan =
+      kScene + " --vary lubricant.number_ratio=0" + kShort +
+      " --set run.duration=1000 --set run.max_overlap=1e-9 --set run.flush_every=3"
+      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
+      " --out " +
+      out.string();
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(sweep(plan, dir / "run.txt"), 1) << read_text(dir / "run.txt");
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_NE(read_text(dir / "run.txt").find("numerical instability"), std::string::npos)
+      << read_text(dir / "run.txt");
+  double last_frame = 0, checkpoint = 0;
+  {
+    const io::H5mdReader r((out / kCase0 / "run.h5").string());
+    ASSERT_TRUE(r.steady_state_time().has_value());
+    last_frame = r.times().back();
+    checkpoint = r.read_checkpoint().frame.time;
+    ASSERT_GT(checkpoint, *r.steady_state_time());
+  }
+  ASSERT_GT(last_frame, checkpoint + 0.004) << "frames past the checkpoint";
+  const auto runs = [&] {
+    return io::Json::parse(read_text(out / kCase0 / "wall.json"), "wall.json").find("runs")->as_array();
+  };
+  ASSERT_EQ(runs().size(), 1u);
+  EXPECT_NE(runs()[0].find("ended")->as_string().find("failed (stability stop)"), std::string::npos);
+  EXPECT_EQ(at(runs()[0], {"to_time"}), last_frame);
+  EXPECT_GT(at(runs()[0], {"wall_seconds"}), 0.0);
+  EXPECT_LE(at(runs()[0], {"wall_seconds"}), elapsed);
+  ASSERT_EQ(sweep(plan + " --park", dir / "park.txt"), 0) << read_text(dir / "park.txt");
+  EXPECT_EQ(runs().size(), 1u) << "recorded once:\n" << read_text(out / "sweep.log");
+  std::size_t segments = 0;
+  for (const auto& e : fs::directory_iterator(out / kCase0 / "carry")) {
+    if (!fs::exists(e.path() / "summary.json")) continue;
+    ++segments;
+    const io::Json summary = io::Json::parse(read_text(e.path() / "summary.json"), "summary.json");
+    EXPECT_NEAR(at(summary, {"window", "to_time"}), checkpoint, 1e-9)
+        << "the analysis ends at the checkpoint";
+  }
+  EXPECT_EQ(segments, 1u);
+  EXPECT_EQ(io::H5mdReader((out / kCase0 / "carry" / "checkpoint.h5").string()).times().back(), checkpoint);
+}
+
 // A case that fails (here its carried checkpoint is not a trajectory) is
 // logged, the other cases still run and are analysed, and the sweep exits 1
 // naming the failed case: one after another and side by side.
