@@ -21,7 +21,7 @@ constexpr const char* kParkedFiles = "/case_*/carry, scene.ini, case.json, wall.
 int cmd_sweep(const Args& args) {
   po::options_description opts(
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... [--with KEY2=w1,w2,...] --out DIR\n"
-      "  [--set key=value ...] [--threads N] [--jobs J] [--only v1,v2]\n"
+      "  [--set key=value ...] [--threads N] [--jobs J] [--only v1,v2] [--continue-set run.max_overlap=X]\n"
       "powderflow sweep SCENE.ini --vary KEY=v1,v2,... --out DIR --liggghts   (LIGGGHTS decks + Slurm/mpirun "
       "scripts)\n"
       "powderflow sweep --ingest DIR   (analyse the LIGGGHTS dumps of a --liggghts sweep, write the report)\n"
@@ -34,7 +34,7 @@ int cmd_sweep(const Args& args) {
       "A rerun with the same arguments skips finished cases and continues an interrupted one;\n"
       "a rerun with more --vary values adds their cases to the sweep");
   std::string scene_path, vary, out, ingest, status, interim, only;
-  std::vector<std::string> overrides, with;
+  std::vector<std::string> overrides, with, continue_set;
   int threads = 1, jobs = 1;
   opts.add_options()("help,h", "this help")("scene", po::value(&scene_path), "scene file")(
       "vary", po::value(&vary), "scene key and values, e.g. lubricant.number_ratio=0,100,300")(
@@ -42,6 +42,9 @@ int cmd_sweep(const Args& args) {
       "a key set alongside --vary, one value per case, e.g. cohesion.lubricant-bed=8e4,1e5 with --vary "
       "cohesion.bulk-lubricant=8e4,1e5")("out,o", po::value(&out), "sweep folder")(
       "set", po::value(&overrides)->composing(), "override a scene key in every case")(
+      "continue-set", po::value(&continue_set)->composing(),
+      "run.max_overlap=X or run.check_every=N for the cases continued from a checkpoint this time, to get "
+      "past a stability stop (not kept: the next continuation uses the plan's)")(
       "threads", po::value(&threads)->default_value(1), "OpenMP threads per case")(
       "jobs", po::value(&jobs)->default_value(1),
       "cases run side by side (each with --threads threads; results do not depend on it)")(
@@ -87,8 +90,9 @@ int cmd_sweep(const Args& args) {
     plan.out = out;
   }
   if (!status.empty() || !interim.empty()) {
-    if (!only.empty() || vm.count("park") || vm.count("liggghts"))
-      throw std::runtime_error(reader + " runs nothing: it does not go with --only, --park or --liggghts");
+    if (!only.empty() || !continue_set.empty() || vm.count("park") || vm.count("liggghts"))
+      throw std::runtime_error(
+          reader + " runs nothing: it does not go with --only, --continue-set, --park or --liggghts");
     // The plan names its scene by an absolute path: from another clone, the cases' own scene.ini.
     // The report describes the cases as they ran: always their scene.ini.
     const auto cases = std::filesystem::exists(plan.scene_path) && interim.empty()
@@ -107,6 +111,13 @@ int cmd_sweep(const Args& args) {
   // cases as exported instead: the plan names its scene by a path on the
   // machine that exported the decks, and the folder may come back from another.
   const auto cases = ingest.empty() ? sweep::make_cases(plan) : sweep::recorded_cases(plan);
+  if (!continue_set.empty()) {
+    if (!ingest.empty() || vm.count("park") || vm.count("liggghts"))
+      throw std::runtime_error(
+          "--continue-set applies to the cases a sweep continues: it does not go with --ingest, --park or "
+          "--liggghts");
+    sweep::check_continue_set(continue_set, cases);
+  }
   std::vector<sweep::Case> selected = cases;
   if (!only.empty()) {
     if (!ingest.empty() || vm.count("park") || vm.count("liggghts")) {
@@ -141,7 +152,7 @@ int cmd_sweep(const Args& args) {
     const auto* stop = stop_on_signals(
         "\npowderflow sweep: stopping each running case at its next frame and parking it; signal again to "
         "kill now\n");
-    if (!sweep::run_cases(plan, selected, threads, jobs, stop)) {
+    if (!sweep::run_cases(plan, selected, threads, jobs, stop, continue_set)) {
       std::cout << "stopped by signal " << stop_signal() << ": the running cases are parked; commit "
                 << plan.out.string() << kParkedFiles
                 << "the same sweep command continues them (here or on another machine); the report so far: "

@@ -89,16 +89,19 @@ TrajectoryInfo inspect_trajectory(const fs::path& traj, const io::Scene& scene) 
     return {TrajectoryState::kUnusable, 0};  // killed before its first flush
   }
   if (reader->scene().resolved != io::to_ini(scene)) {
-    // Only the run's length may differ (run.duration, run.after_steady): a
-    // case is then lengthened from its checkpoint, in place.
+    // Only the run's length (run.duration, run.after_steady: a case is then
+    // lengthened from its checkpoint, in place) and its stability checks (a
+    // continuation's --continue-set) may differ.
     io::Scene stored = io::parse_scene(reader->scene().resolved, traj.string() + " (stored scene)");
     stored.duration = scene.duration;
     stored.after_steady = scene.after_steady;
+    stored.max_overlap = scene.max_overlap;
+    stored.check_every = scene.check_every;
     if (io::to_ini(stored) != io::to_ini(scene)) {
       throw std::runtime_error(traj.string() +
                                " was made with other scene parameters than this sweep's case "
-                               "(only run.duration and run.after_steady may change); "
-                               "use a new --out folder (or remove the case folder)");
+                               "(only run.duration, run.after_steady, run.max_overlap and run.check_every "
+                               "may change); use a new --out folder (or remove the case folder)");
     }
   }
   const double last = reader->num_frames() > 0 ? reader->times().back() : 0.0;
@@ -232,7 +235,7 @@ std::string machine_text() {
 // paused: seconds of `seconds` the run was stopped (PauseMeter; for a run
 // killed at once, its pause lines in sweep.log).
 void record_run(const Case& c, double from_time, double to_time, double seconds, double paused, int threads,
-                int jobs, const std::string& ended) {
+                int jobs, const std::string& ended, const std::vector<std::string>& continue_set = {}) {
   const fs::path path = wall_record(c), partial = path.string() + ".partial";
   io::Json record = fs::exists(path) ? io::Json::parse(read_text(path), path.string()) : io::Json::object();
   io::Json run = io::Json::object();
@@ -244,6 +247,7 @@ void record_run(const Case& c, double from_time, double to_time, double seconds,
   if (threads > 0) run["threads"] = threads;
   if (jobs > 0) run["jobs"] = jobs;
   run["machine"] = machine_text();
+  for (const auto& o : continue_set) run["continue_set"].push_back(o);
   record["runs"].push_back(std::move(run));
   fs::create_directories(path.parent_path());
   write_text(partial, record.dump());
@@ -642,7 +646,8 @@ namespace {
 // One case: run (or continue, or skip when finished) and analyse it. Returns
 // false when `stop` ended its run early (at a frame, with a checkpoint): then
 // it is not analysed.
-bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std::atomic<bool>* stop) {
+bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std::atomic<bool>* stop,
+              const std::vector<std::string>& continue_set) {
   const std::string name = c.dir.filename().string();
   fs::create_directories(c.dir);
   write_text(c.dir / "scene.ini", io::to_ini(c.scene));
@@ -709,14 +714,26 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
     });
     double t_start = before.last_time;
     sim::RunSummary s;
-    // The case's length, not the stored one: a longer window lengthens the run.
-    const std::vector<std::string> run_length = {"run.duration=" + number_text(c.scene.duration),
-                                                 "run.after_steady=" + number_text(c.scene.after_steady)};
+    // The case's length and stability checks, not the stored ones: a longer
+    // window lengthens the run, and a --continue-set of an earlier continuation
+    // does not stick. Then this one's --continue-set.
+    std::vector<std::string> restart = {"run.duration=" + number_text(c.scene.duration),
+                                        "run.after_steady=" + number_text(c.scene.after_steady),
+                                        "run.max_overlap=" + number_text(c.scene.max_overlap),
+                                        "run.check_every=" + std::to_string(c.scene.check_every)};
+    restart.insert(restart.end(), continue_set.begin(), continue_set.end());
+    std::string with_set;
+    for (const auto& o : continue_set) with_set += (with_set.empty() ? " with --continue-set " : ", ") + o;
+    // What this run used: nothing when it starts from t = 0.
+    const std::vector<std::string> used = from_carry || before.state == TrajectoryState::kContinuable
+                                              ? continue_set
+                                              : std::vector<std::string>{};
+    for (const auto& o : used) run["continue_set"].push_back(o);
     try {
       if (from_carry) {
         log_line(plan.out, name + ": continuing from carry/checkpoint.h5 (t = " +
-                               number_text(before.last_time) + " tau) into a new run.h5");
-        options.restart_overrides = run_length;
+                               number_text(before.last_time) + " tau) into a new run.h5" + with_set);
+        options.restart_overrides = restart;
         options.overwrite = true;  // none, or a segment killed before its first flush
         s = sim::continue_chute_into(carried_checkpoint(c).string(), options);
         run["action"] = "continued from the carried checkpoint";
@@ -724,34 +741,43 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
         // Its frames may run past the checkpoint (a kill between the two): name the checkpoint's time.
         const double t_checkpoint = io::H5mdReader(traj.string()).read_checkpoint().frame.time;
         log_line(plan.out, name + ": continuing from its checkpoint (t = " + number_text(t_checkpoint) +
-                               " tau; frames written to t = " + number_text(before.last_time) + " tau)");
+                               " tau; frames written to t = " + number_text(before.last_time) + " tau)" +
+                               with_set);
         t_start = t_checkpoint;
-        options.restart_overrides = run_length;
+        options.restart_overrides = restart;
         s = sim::continue_chute(traj.string(), options);
         run["action"] = "continued";
       } else {
+        // A run from the start has no earlier stop to get past: the plan's scene, whole.
+        if (!continue_set.empty())
+          log_line(plan.out,
+                   name + ": --continue-set not used (it applies to continuations; this case starts)");
         log_line(plan.out, name + ": running");
         t_start = 0.0;
         options.overwrite = true;  // a missing file, or one killed before its first checkpoint
         s = sim::run_chute(c.scene, options);
         run["action"] = "ran";
       }
-    } catch (const sim::StabilityError&) {
+    } catch (const sim::StabilityError& e) {
       // Its frames are flushed to the stop; its time is the case's (the error is logged by run_cases).
       record_run(c, t_start, inspect_trajectory(traj, c.scene).last_time, seconds_since(t0), pauses.seconds(),
-                 threads, jobs, "failed (stability stop)");
-      throw;
+                 threads, jobs, "failed (stability stop)", used);
+      // The same command would stop at the same step again.
+      throw std::runtime_error(std::string(e.what()) +
+                               " In this sweep: --park, then the same command with --continue-set "
+                               "run.max_overlap=X continues the case past it (docs/sweep.md \"Stability "
+                               "stops\").");
     }
     const double seconds = seconds_since(t0), paused = pauses.seconds();
     const std::string paused_text =
         paused > 0.0 ? ", " + number_text(std::round(paused)) + " s of it " + kPausedText : "";
     if (s.stopped) {
-      record_run(c, t_start, s.final_time, seconds, paused, threads, jobs, "stopped");
+      record_run(c, t_start, s.final_time, seconds, paused, threads, jobs, "stopped", used);
       log_line(plan.out, name + ": stopped at t = " + number_text(s.final_time) + " tau after " +
                              number_text(std::round(seconds)) + " s" + paused_text);
       return false;
     }
-    record_run(c, t_start, s.final_time, seconds, paused, threads, jobs, "finished");
+    record_run(c, t_start, s.final_time, seconds, paused, threads, jobs, "finished", used);
     run["wall_seconds"] = seconds;
     run["paused_seconds"] = paused;
     run["machine"] = machine_text();
@@ -796,6 +822,24 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
 
 }  // namespace
 
+void check_continue_set(const std::vector<std::string>& items, const std::vector<Case>& cases) {
+  for (const auto& item : items) {
+    const std::string key = trim(item.substr(0, item.find('=')));
+    if (item.find('=') == std::string::npos || (key != "run.max_overlap" && key != "run.check_every")) {
+      throw std::runtime_error("--continue-set " + item +
+                               ": expected run.max_overlap=X or run.check_every=N (the stability checks of a "
+                               "continuation; a change of the physics is a --set in a new --out folder)");
+    }
+  }
+  for (const auto& c : cases) {
+    try {
+      io::parse_scene(io::to_ini(c.scene), c.dir.filename().string() + " scene", items);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("--continue-set: ") + e.what());
+    }
+  }
+}
+
 std::vector<Case> select_cases(const Plan& plan, const std::vector<Case>& cases, const std::string& only) {
   const Vary wanted = parse_vary(plan.vary.key + "=" + only, "--only");
   for (std::size_t k = 0; k < wanted.values.size(); ++k) {
@@ -816,7 +860,7 @@ std::vector<Case> select_cases(const Plan& plan, const std::vector<Case>& cases,
 }
 
 bool run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, int jobs,
-               const std::atomic<bool>* stop) {
+               const std::atomic<bool>* stop, const std::vector<std::string>& continue_set) {
   const std::size_t workers = std::min<std::size_t>(std::max(jobs, 1), cases.size());
   // A failed case does not stop the others (hours of independent work); the
   // failures are reported together once every case has been tried.
@@ -832,7 +876,7 @@ bool run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, in
         continue;
       }
       try {
-        stopped[k] = run_case(plan, cases[k], threads, jobs, stop) ? 0 : 1;
+        stopped[k] = run_case(plan, cases[k], threads, jobs, stop, continue_set) ? 0 : 1;
       } catch (const std::exception& e) {
         errors[k] = std::current_exception();
         messages[k] = e.what();
@@ -894,12 +938,13 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
       continue;
     }
     std::optional<double> steady_time;
-    double last_frame_time = 0, checkpoint_time = 0;
+    double first_frame_time = 0, last_frame_time = 0, checkpoint_time = 0;
     std::int64_t first_step = 0;
     {
       const io::H5mdReader reader(traj.string());
       steady_time = reader.steady_state_time();
       if (reader.num_frames() > 0) {
+        first_frame_time = reader.times().front();
         last_frame_time = reader.times().back();
         first_step = reader.steps().front();
       }
@@ -908,6 +953,18 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     record_killed_run(plan, c, traj);
     fs::create_directories(c.dir / "carry");
     write_text(c.dir / "scene.ini", io::to_ini(c.scene));
+    if (first_frame_time > checkpoint_time) {
+      // A continuation stopped (a stability stop met again) before its first checkpoint: it
+      // holds only the one it started from, already carried, and frames past it.
+      const fs::path kept = c.dir / (segment_name(first_step) + ".h5");
+      fs::rename(traj, kept);
+      log_line(plan.out,
+               name + ": parked at t = " + number_text(checkpoint_time) +
+                   " tau: nothing new to carry (run.h5 stopped before its first checkpoint); run.h5 "
+                   "renamed " +
+                   kept.filename().string() + " (may be deleted)");
+      continue;
+    }
     // Only frames of the averaging window are worth carrying as an analysis.
     // Frames past the checkpoint (a kill or a stability stop between the two) are
     // written again by the continuation: this segment's analysis ends at the checkpoint.

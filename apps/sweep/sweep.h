@@ -84,8 +84,18 @@ void log_line(const std::filesystem::path& out, const std::string& message);
 // message naming each case). Once `stop` is set (a signal) no case starts, and
 // the running ones stop at their next frame and are parked (park_cases).
 // Returns false if it stopped so.
+// continue_set (--continue-set): "key=value" stability-check settings for the
+// cases continued from a checkpoint in this call only (check_continue_set).
 bool run_cases(const Plan& plan, const std::vector<Case>& cases, int threads, int jobs = 1,
-               const std::atomic<bool>* stop = nullptr);
+               const std::atomic<bool>* stop = nullptr, const std::vector<std::string>& continue_set = {});
+
+// --continue-set: run.max_overlap or run.check_every for the continuations of
+// one sweep command, to take a case past a stability stop it would otherwise
+// meet again at the same step (the engine is deterministic). They change no
+// physics, so the case stays the plan's; a later continuation uses the plan's
+// values again. Throws naming the item for another key, or a value a case's
+// scene refuses.
+void check_continue_set(const std::vector<std::string>& items, const std::vector<Case>& cases);
 
 // --park: makes every case portable for the next session or machine: for a case
 // with a trajectory here, its last checkpoint goes to case/carry/checkpoint.h5

@@ -26,6 +26,7 @@
 
 #include "io/h5md_reader.h"
 #include "io/json.h"
+#include "io/scene.h"
 #include "tests/apps/shell_program.h"
 
 namespace powderflow {
@@ -1054,6 +1055,73 @@ TEST(Sweep, AStabilityStopIsRecordedAndParkedAtItsCheckpoint) {
   EXPECT_EQ(io::H5mdReader((out / kCase0 / "carry" / "checkpoint.h5").string()).times().back(), checkpoint);
 }
 
+// The same command meets a stability stop again at the same step (the engine
+// is deterministic), and its park carries nothing new (the continuation stopped
+// before its first checkpoint); --continue-set run.max_overlap takes the case
+// past it for that command only, and the plain command then finds it finished.
+TEST(Sweep, AContinueSetTakesACasePastAStabilityStop) {
+  const fs::path dir = scratch("continue_set"), out = dir / "out";
+  const std::string plan =
+      kScene + " --vary lubricant.number_ratio=0" + kShort +
+      " --set run.duration=0.45 --set run.max_overlap=1e-9 --set run.flush_every=3"
+      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
+      " --out " +
+      out.string();
+  const auto failures = [&] {
+    std::vector<std::string> lines;
+    std::istringstream log(read_text(out / "sweep.log"));
+    for (std::string line; std::getline(log, line);) {
+      const auto at = line.find(": failed: ");
+      if (at != std::string::npos) lines.push_back(line.substr(at));
+    }
+    return lines;
+  };
+  ASSERT_EQ(sweep(plan, dir / "run1.txt"), 1) << read_text(dir / "run1.txt");
+  EXPECT_NE(read_text(dir / "run1.txt").find("--continue-set run.max_overlap=X continues the case past it"),
+            std::string::npos)
+      << read_text(dir / "run1.txt");
+  ASSERT_EQ(sweep(plan + " --park", dir / "park1.txt"), 0) << read_text(dir / "park1.txt");
+  const double carried = io::H5mdReader((out / kCase0 / "carry" / "checkpoint.h5").string()).times().back();
+
+  ASSERT_EQ(sweep(plan, dir / "run2.txt"), 1) << read_text(dir / "run2.txt");
+  ASSERT_EQ(failures().size(), 2u) << read_text(out / "sweep.log");
+  EXPECT_EQ(failures()[0], failures()[1]) << "the same stop, word for word (step and particle)";
+  ASSERT_EQ(sweep(plan + " --park", dir / "park2.txt"), 0) << read_text(dir / "park2.txt");
+  EXPECT_NE(read_text(out / "sweep.log").find("nothing new to carry"), std::string::npos)
+      << read_text(out / "sweep.log");
+  EXPECT_EQ(io::H5mdReader((out / kCase0 / "carry" / "checkpoint.h5").string()).times().back(), carried);
+  EXPECT_FALSE(fs::exists(out / kCase0 / "run.h5"));
+
+  ASSERT_EQ(sweep(plan + " --continue-set run.max_overlap=0.5", dir / "run3.txt"), 0)
+      << read_text(dir / "run3.txt");
+  EXPECT_NE(read_text(out / "sweep.log").find("into a new run.h5 with --continue-set run.max_overlap=0.5"),
+            std::string::npos)
+      << read_text(out / "sweep.log");
+  EXPECT_EQ(failures().size(), 2u);
+  EXPECT_NEAR(at(summary_of(out / kCase0), {"window", "to_time"}), 0.45, 1e-9);
+  {
+    const io::H5mdReader r((out / kCase0 / "run.h5").string());
+    EXPECT_EQ(io::parse_scene(r.scene().resolved, "run.h5").max_overlap, 0.5);
+  }
+  const auto runs =
+      io::Json::parse(read_text(out / kCase0 / "wall.json"), "wall.json").find("runs")->as_array();
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0].find("continue_set"), nullptr);
+  EXPECT_EQ(runs[1].find("continue_set"), nullptr);
+  ASSERT_NE(runs[2].find("continue_set"), nullptr);
+  EXPECT_EQ(runs[2].find("continue_set")->as_array().at(0).as_string(), "run.max_overlap=0.5");
+  EXPECT_NE(read_text(out / kCase0 / "case.json").find("run.max_overlap=0.5"), std::string::npos);
+
+  // The plan keeps run.max_overlap = 1e-9: the trajectory made with 0.5 is still this case's.
+  ASSERT_EQ(sweep(plan, dir / "run4.txt"), 0) << read_text(dir / "run4.txt");
+  EXPECT_NE(read_text(out / "sweep.log").find(kCase0 + ": skipped (finished"), std::string::npos)
+      << read_text(out / "sweep.log");
+  ASSERT_EQ(sweep("--status " + out.string(), dir / "status.txt"), 0) << read_text(dir / "status.txt");
+  // Not kept: lengthened without it, the case continues with the plan's 1e-9 and stops again.
+  ASSERT_EQ(sweep(plan + " --set run.duration=0.5", dir / "run5.txt"), 1) << read_text(dir / "run5.txt");
+  EXPECT_EQ(failures().size(), 3u) << read_text(out / "sweep.log");
+}
+
 // A case that fails (here its carried checkpoint is not a trajectory) is
 // logged, the other cases still run and are analysed, and the sweep exits 1
 // naming the failed case: one after another and side by side.
@@ -1127,6 +1195,21 @@ TEST(SweepArguments, BadOnlyIsAClearError) {
   };
   expect_clear_errors(dir, cases, [](const std::string& only) {
     return kScene + " --vary lubricant.number_ratio=0,100 --only " + only;
+  });
+}
+
+TEST(SweepArguments, BadContinueSetIsAClearError) {
+  const fs::path dir = scratch("bad_continue_set");
+  const std::map<std::string, std::string> cases = {
+      {"run.time_step=2e-5",
+       "--continue-set run.time_step=2e-5: expected run.max_overlap=X or run.check_every=N"},
+      {"run.max_overlap", "--continue-set run.max_overlap: expected run.max_overlap=X"},
+      {"run.max_overlap=0", "run.max_overlap"},  // the scene's own validation
+      {"run.check_every=0.5", "run.check_every"},
+      {"run.max_overlap=0.3 --park", "--continue-set applies to the cases a sweep continues"},
+  };
+  expect_clear_errors(dir, cases, [](const std::string& item) {
+    return kScene + " --vary lubricant.number_ratio=0 --continue-set " + item;
   });
 }
 
