@@ -1,8 +1,8 @@
 // Speed against accuracy, chute part: from one settled state, the flow is run
 // with increasing time steps (and, separately, softer particles: Young's
 // modulus and cohesion scaled together) and each run's CPU time per simulated
-// tau (one thread: CPU time is what a shared machine cannot inflate), mean bulk flow rate <Q_p> and mean bulk-lubricant contact count <n_pl>
-// are compared with the smallest step's. Runs that blow up stop with the
+// tau (one thread: CPU time is what a shared machine cannot inflate), mean bulk flow rate <Q_p> and mean
+// bulk-lubricant contact count <n_pl> are compared with the smallest step's. Runs that blow up stop with the
 // engine's stability error and are marked unstable.
 //   bench_dt_study_chute [--start RUN.h5] [--twin] [--scales 1,0.1,0.01] [--dt-max DT]
 //                        SCENE.ini OUT_DIR FLOW_TAU [key=value ...]
@@ -11,16 +11,20 @@
 // instead of a settled fill; --twin: one more run at 1.000001 x the reference
 // step, whose deviation is the realisation spread (rows "twin"; --twin-only:
 // that run alone); rows are appended to an existing OUT_DIR/dt_chute.csv.
+// OUT_DIR/dt_deep_contacts.csv: per run, the deepest overlap and how often per
+// tau the deepest overlap rose above 0.05, 0.1 and 0.2 of the smaller radius
+// (with run.max_overlap=0.9 a run counts them instead of stopping at 0.2).
 // Unstable steps are marked on the deviation chart at zero deviation.
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -46,11 +50,20 @@ struct Sample {
   double flow_rate, n_pl;
 };
 
+// Overlap depths (fractions of the smaller radius) whose onsets are counted.
+constexpr double kDeepThresholds[] = {0.05, 0.1, 0.2};
+
 struct Outcome {
   bool unstable = false;
   std::string error;
   double cpu_per_tau = NAN;
   double q = NAN, q_err = NAN, n_pl = NAN, n_pl_err = NAN;
+  // Over the whole run (to the stop, if unstable): the deepest overlap of any
+  // step and, per threshold, the steps on which the deepest overlap rose above
+  // it (one per hard impact or squeeze, unless two overlap in time).
+  double deepest = 0.0;
+  long deep_onsets[std::size(kDeepThresholds)] = {};
+  double tau_run = 0.0;
 };
 
 double cpu_seconds() {
@@ -83,8 +96,15 @@ Outcome run_flow(const pf::io::Scene& scene, const pf::io::Frame& start, double 
     pf::analysis::BlockAverager q, n;
     const double t0 = cpu_seconds();
     double analysis_seconds = 0;
+    double previous = engine.deepest_overlap();
     for (long s = 1; s <= steps; ++s) {
       engine.step();
+      const double d = engine.deepest_overlap();
+      out.deepest = std::max(out.deepest, d);
+      for (std::size_t k = 0; k < std::size(kDeepThresholds); ++k)
+        out.deep_onsets[k] += d > kDeepThresholds[k] && previous <= kDeepThresholds[k];
+      previous = d;
+      out.tau_run = static_cast<double>(s) * scene.time_step;
       if (s % sample_every == 0 && s > steps / 2) {  // second half: past the restart transient
         const double a0 = cpu_seconds();
         const Sample smp = measure(engine.frame());
@@ -274,6 +294,14 @@ int main(int argc, char** argv) {
   const bool append = std::filesystem::exists(out_dir / "dt_chute.csv");
   std::ofstream csv(out_dir / "dt_chute.csv", std::ios::app);
   if (!append) csv << "stiffness_scale,youngs_modulus,dt,cpu_s_per_tau,flow_rate,flow_rate_err,n_pl,n_pl_err,status\n";
+  // How deep the contacts go at each step (run.max_overlap stops the run at its value: raise it to count).
+  const bool deep_append = std::filesystem::exists(out_dir / "dt_deep_contacts.csv");
+  std::ofstream deep_csv(out_dir / "dt_deep_contacts.csv", std::ios::app);
+  if (!deep_append) {
+    deep_csv << "stiffness_scale,dt,tau_run,deepest";
+    for (const double t : kDeepThresholds) deep_csv << ",onsets_per_tau_above_" << t;
+    deep_csv << ",status\n";
+  }
 
   for (const double scale : scales) {
     std::vector<std::string> overrides = base_overrides;
@@ -304,6 +332,10 @@ int main(int argc, char** argv) {
                     r.unstable ? "unstable" : label.c_str());
       csv << row << std::flush;
       std::cout << row << std::flush;
+      deep_csv << scale << "," << exact(scene.time_step) << "," << r.tau_run << "," << r.deepest;
+      for (const long n : r.deep_onsets)
+        deep_csv << "," << (r.tau_run > 0 ? static_cast<double>(n) / r.tau_run : 0.0);
+      deep_csv << "," << (r.unstable ? "unstable" : label) << "\n" << std::flush;
       if (r.unstable) break;
     }
   }

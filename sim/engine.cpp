@@ -760,6 +760,7 @@ void Engine::compute_forces(bool second_half_kick) {
       }
     }
   }
+  deepest_overlap_ = worst;
   if (worst > scene_.max_overlap) check_overlap(worst);
 }
 

@@ -114,6 +114,9 @@ class Engine {
   double skin() const { return skin_; }
   // Pairs of the list touching at the last force evaluation (walls excluded).
   std::size_t num_contacts() const;
+  // The deepest particle-particle overlap of the last force evaluation, as a
+  // fraction of the pair's smaller radius (what run.max_overlap bounds).
+  double deepest_overlap() const { return deepest_overlap_; }
   const TimestepReport& timestep_report() const { return report_; }
   const PairLaw& law(int a, int b) const { return laws_[a][b]; }
   // When steady state began (flow time, tau), once detected.
@@ -184,6 +187,7 @@ class Engine {
   std::int64_t resort_every_ = kResortEvery;
   std::int64_t sorted_at_step_ = -kResortEvery;  // step_ restarts at start_flow()
   std::size_t rebuilds_ = 0;
+  double deepest_overlap_ = 0.0;
   PairShear shear_;                      // per pair of list_
   std::vector<std::uint8_t> touching_;   // per pair: in contact at the last evaluation
   std::vector<double> pfx_, pfy_, pfz_;  // per pair: force on first

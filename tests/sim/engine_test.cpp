@@ -111,6 +111,36 @@ Drift energy_error(double dt, double duration) {
   return d;
 }
 
+// deepest_overlap() is the deepest overlap of the last force evaluation over
+// the smaller radius: here checked against the brute-force geometry after
+// every step of a colliding gas (positions are those the forces were taken at).
+TEST(EngineVerification, DeepestOverlapIsTheGeometrysDeepest) {
+  omp_set_num_threads(1);
+  Engine e(elastic_scene(2e-4), gas(50, 3));
+  double seen = 0.0;
+  for (int k = 0; k < 20000; ++k) {  // 4 tau: tens of collisions
+    e.step();
+    const Particles& p = e.particles();
+    double deepest = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        double d2 = 0.0;
+        const double d[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
+        for (int a = 0; a < 3; ++a) {
+          const double l = e.box().length(a);
+          const double c = d[a] - l * std::round(d[a] / l);
+          d2 += c * c;
+        }
+        deepest = std::max(deepest,
+                           (p.radius[i] + p.radius[j] - std::sqrt(d2)) / std::min(p.radius[i], p.radius[j]));
+      }
+    }
+    ASSERT_NEAR(e.deepest_overlap(), deepest, 1e-12) << "step " << k;
+    seen = std::max(seen, deepest);
+  }
+  EXPECT_GT(seen, 1e-3) << "the gas collided";
+}
+
 // Velocity Verlet conserves a shadow energy: the error of the true energy
 // stays bounded (no drift over ~100 collisions) and scales as dt^2. The Hertz
 // contact time at v ~ 1 is ~5e-3 tau, so dt = 2e-4 is ~25 steps per contact.
