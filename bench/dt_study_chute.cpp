@@ -336,7 +336,10 @@ int main(int argc, char** argv) {
       for (const long n : r.deep_onsets)
         deep_csv << "," << (r.tau_run > 0 ? static_cast<double>(n) / r.tau_run : 0.0);
       deep_csv << "," << (r.unstable ? "unstable" : label) << "\n" << std::flush;
-      if (r.unstable) break;
+      if (r.unstable) {
+        std::cerr << "dt " << scene.time_step << ": " << r.error << "\n";
+        break;
+      }
     }
   }
 
