@@ -1011,14 +1011,19 @@ TEST(SweepArguments, ABadWallRecordIsAClearErrorBeforeTheRun) {
 // wall.json once, to its last frame, and --park carries the checkpoint with a
 // segment analysis that ends there, since the continuation writes those
 // frames again (merge refuses overlapping segments).
+// The demo with run.max_overlap=1e-9: it stops at 0.3976 tau when the bulk
+// lands on the bed, two frames past its last checkpoint, after its steady state.
+std::string stability_stop_plan(const std::string& duration, const fs::path& out) {
+  return kScene + " --vary lubricant.number_ratio=0" + kShort + " --set run.duration=" + duration +
+         " --set run.max_overlap=1e-9 --set run.flush_every=3"
+         " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
+         " --out " +
+         out.string();
+}
+
 TEST(Sweep, AStabilityStopIsRecordedAndParkedAtItsCheckpoint) {
   const fs::path dir = scratch("stability_stop"), out = dir / "out";
-  const std::string plan =
-      kScene + " --vary lubricant.number_ratio=0" + kShort +
-      " --set run.duration=1000 --set run.max_overlap=1e-9 --set run.flush_every=3"
-      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
-      " --out " +
-      out.string();
+  const std::string plan = stability_stop_plan("1000", out);
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(sweep(plan, dir / "run.txt"), 1) << read_text(dir / "run.txt");
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -1061,12 +1066,7 @@ TEST(Sweep, AStabilityStopIsRecordedAndParkedAtItsCheckpoint) {
 // past it for that command only, and the plain command then finds it finished.
 TEST(Sweep, AContinueSetTakesACasePastAStabilityStop) {
   const fs::path dir = scratch("continue_set"), out = dir / "out";
-  const std::string plan =
-      kScene + " --vary lubricant.number_ratio=0" + kShort +
-      " --set run.duration=0.45 --set run.max_overlap=1e-9 --set run.flush_every=3"
-      " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
-      " --out " +
-      out.string();
+  const std::string plan = stability_stop_plan("0.45", out);
   const auto failures = [&] {
     std::vector<std::string> lines;
     std::istringstream log(read_text(out / "sweep.log"));

@@ -65,6 +65,19 @@ io::Frame gas(std::size_t n, std::uint32_t seed) {
   return f;
 }
 
+// r_i + r_j - |x_i - x_j| (minimum image): > 0 when the pair overlaps.
+double overlap_of(const Engine& e, std::size_t i, std::size_t j) {
+  const Particles& p = e.particles();
+  double d2 = 0.0;
+  const double d[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
+  for (int a = 0; a < 3; ++a) {
+    const double l = e.box().length(a);
+    const double c = d[a] - l * std::round(d[a] / l);
+    d2 += c * c;
+  }
+  return p.radius[i] + p.radius[j] - std::sqrt(d2);
+}
+
 // Kinetic energy plus the Hertz elastic energy (8/15) Y* sqrt(R*) delta^{5/2}
 // of every overlapping pair (brute force, minimum image).
 double total_energy(const Engine& e) {
@@ -73,14 +86,7 @@ double total_energy(const Engine& e) {
   double u = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::size_t j = i + 1; j < p.size(); ++j) {
-      double d2 = 0.0;
-      const double d[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
-      for (int a = 0; a < 3; ++a) {
-        const double l = e.box().length(a);
-        const double c = d[a] - l * std::round(d[a] / l);
-        d2 += c * c;
-      }
-      const double overlap = p.radius[i] + p.radius[j] - std::sqrt(d2);
+      const double overlap = overlap_of(e, i, j);
       if (overlap > 0) {
         const double r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
         u += 8.0 / 15.0 * y_eff * std::sqrt(r_eff) * std::pow(overlap, 2.5);
@@ -123,17 +129,8 @@ TEST(EngineVerification, DeepestOverlapIsTheGeometrysDeepest) {
     const Particles& p = e.particles();
     double deepest = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      for (std::size_t j = i + 1; j < p.size(); ++j) {
-        double d2 = 0.0;
-        const double d[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
-        for (int a = 0; a < 3; ++a) {
-          const double l = e.box().length(a);
-          const double c = d[a] - l * std::round(d[a] / l);
-          d2 += c * c;
-        }
-        deepest = std::max(deepest,
-                           (p.radius[i] + p.radius[j] - std::sqrt(d2)) / std::min(p.radius[i], p.radius[j]));
-      }
+      for (std::size_t j = i + 1; j < p.size(); ++j)
+        deepest = std::max(deepest, overlap_of(e, i, j) / std::min(p.radius[i], p.radius[j]));
     }
     ASSERT_NEAR(e.deepest_overlap(), deepest, 1e-12) << "step " << k;
     seen = std::max(seen, deepest);
