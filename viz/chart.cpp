@@ -139,8 +139,13 @@ ChartLayout render(const Chart& chart, int width, int height,
     right = right || s.axis == Axis::kRight;
     auto table = make_table(s.x, s.y);
     tables.emplace_back(table.Get());
+    // A line through one point (a sweep of one case) is its marker: VTK would draw nothing and complain.
+    const SeriesStyle style =
+        s.x.size() < 2 && (s.style == SeriesStyle::kLine || s.style == SeriesStyle::kLinePoints)
+            ? SeriesStyle::kPoints
+            : s.style;
     vtkPlot* plot = nullptr;
-    switch (s.style) {
+    switch (style) {
       case SeriesStyle::kBars: {
         plot = xy->AddPlot(vtkChart::BAR);
         std::vector<double> sorted = s.x;
@@ -165,7 +170,7 @@ ChartLayout render(const Chart& chart, int width, int height,
     plot->SetInputData(table, 0, 1);
     plot->SetColor(color[0], color[1], color[2]);
     if (auto* points = vtkPlotPoints::SafeDownCast(plot)) {
-      const bool markers = s.style != SeriesStyle::kLine;
+      const bool markers = style != SeriesStyle::kLine;
       points->SetMarkerStyle(markers ? vtkPlotPoints::CIRCLE : vtkPlotPoints::NONE);
       points->SetMarkerSize(static_cast<float>(3 * line_width + 4));
     }

@@ -141,6 +141,15 @@ std::string segment_name(std::int64_t first_step) {
   return name;
 }
 
+// Where a park keeps an unfinished run.h5: case/segment-STEP.h5, or segment-STEP-K.h5 when an
+// earlier park of a run from the same checkpoint (a stop met again) kept one there.
+fs::path unused_segment_file(const Case& c, std::int64_t first_step) {
+  const std::string base = segment_name(first_step);
+  fs::path path = c.dir / (base + ".h5");
+  for (int k = 2; fs::exists(path); ++k) path = c.dir / (base + "-" + std::to_string(k) + ".h5");
+  return path;
+}
+
 // One stretch of a case's run as sweep.log records it: its start line
 // ("running", "continuing from … (t = X tau") and, if it was stopped, its
 // "stopped at t = T tau after S s" line. A run with neither that nor a "run
@@ -956,7 +965,7 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     if (first_frame_time > checkpoint_time) {
       // A continuation stopped (a stability stop met again) before its first checkpoint: it
       // holds only the one it started from, already carried, and frames past it.
-      const fs::path kept = c.dir / (segment_name(first_step) + ".h5");
+      const fs::path kept = unused_segment_file(c, first_step);
       fs::rename(traj, kept);
       log_line(plan.out,
                name + ": parked at t = " + number_text(checkpoint_time) +
@@ -981,7 +990,7 @@ void park_cases(const Plan& plan, const std::vector<Case>& cases) {
     if (info.state == TrajectoryState::kContinuable) {
       // The next sweep continues from carry/checkpoint.h5 into a new run.h5,
       // here or on another machine; this file is not needed any more.
-      const fs::path kept = c.dir / (segment_name(first_step) + ".h5");
+      const fs::path kept = unused_segment_file(c, first_step);
       fs::rename(traj, kept);
       what += "; run.h5 renamed " + kept.filename().string() + " (may be deleted)";
     } else {

@@ -1091,13 +1091,34 @@ TEST(Sweep, AContinueSetTakesACasePastAStabilityStop) {
       << read_text(out / "sweep.log");
   EXPECT_EQ(io::H5mdReader((out / kCase0 / "carry" / "checkpoint.h5").string()).times().back(), carried);
   EXPECT_FALSE(fs::exists(out / kCase0 / "run.h5"));
+  // Met a third time, the stop's park keeps the second one's renamed run.h5 beside its own.
+  const auto kept_runs = [&] {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(out / kCase0))
+      if (e.path().extension() == ".h5") names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  const std::vector<std::string> before = kept_runs();
+  ASSERT_EQ(before.size(), 2u);  // the first run's and the second's
+  ASSERT_EQ(sweep(plan, dir / "run2b.txt"), 1) << read_text(dir / "run2b.txt");
+  ASSERT_EQ(sweep(plan + " --park", dir / "park2b.txt"), 0) << read_text(dir / "park2b.txt");
+  std::vector<std::string> added;
+  for (const auto& name : kept_runs())
+    if (std::find(before.begin(), before.end(), name) == before.end()) added.push_back(name);
+  ASSERT_EQ(added.size(), 1u);
+  ASSERT_GT(added[0].size(), 5u);
+  EXPECT_EQ(added[0].substr(added[0].size() - 5), "-2.h5");
+  EXPECT_NE(std::find(before.begin(), before.end(), added[0].substr(0, added[0].size() - 5) + ".h5"),
+            before.end())
+      << added[0] << " beside " << before[0] << ", " << before[1];
 
   ASSERT_EQ(sweep(plan + " --continue-set run.max_overlap=0.5", dir / "run3.txt"), 0)
       << read_text(dir / "run3.txt");
   EXPECT_NE(read_text(out / "sweep.log").find("into a new run.h5 with --continue-set run.max_overlap=0.5"),
             std::string::npos)
       << read_text(out / "sweep.log");
-  EXPECT_EQ(failures().size(), 2u);
+  EXPECT_EQ(failures().size(), 3u);
   EXPECT_NEAR(at(summary_of(out / kCase0), {"window", "to_time"}), 0.45, 1e-9);
   {
     const io::H5mdReader r((out / kCase0 / "run.h5").string());
@@ -1105,11 +1126,10 @@ TEST(Sweep, AContinueSetTakesACasePastAStabilityStop) {
   }
   const auto runs =
       io::Json::parse(read_text(out / kCase0 / "wall.json"), "wall.json").find("runs")->as_array();
-  ASSERT_EQ(runs.size(), 3u);
-  EXPECT_EQ(runs[0].find("continue_set"), nullptr);
-  EXPECT_EQ(runs[1].find("continue_set"), nullptr);
-  ASSERT_NE(runs[2].find("continue_set"), nullptr);
-  EXPECT_EQ(runs[2].find("continue_set")->as_array().at(0).as_string(), "run.max_overlap=0.5");
+  ASSERT_EQ(runs.size(), 4u);
+  for (int k : {0, 1, 2}) EXPECT_EQ(runs[k].find("continue_set"), nullptr) << k;
+  ASSERT_NE(runs[3].find("continue_set"), nullptr);
+  EXPECT_EQ(runs[3].find("continue_set")->as_array().at(0).as_string(), "run.max_overlap=0.5");
   EXPECT_NE(read_text(out / kCase0 / "case.json").find("run.max_overlap=0.5"), std::string::npos);
 
   // The plan keeps run.max_overlap = 1e-9: the trajectory made with 0.5 is still this case's.
@@ -1119,7 +1139,7 @@ TEST(Sweep, AContinueSetTakesACasePastAStabilityStop) {
   ASSERT_EQ(sweep("--status " + out.string(), dir / "status.txt"), 0) << read_text(dir / "status.txt");
   // Not kept: lengthened without it, the case continues with the plan's 1e-9 and stops again.
   ASSERT_EQ(sweep(plan + " --set run.duration=0.5", dir / "run5.txt"), 1) << read_text(dir / "run5.txt");
-  EXPECT_EQ(failures().size(), 3u) << read_text(out / "sweep.log");
+  EXPECT_EQ(failures().size(), 4u) << read_text(out / "sweep.log");
 }
 
 // A case that fails (here its carried checkpoint is not a trajectory) is

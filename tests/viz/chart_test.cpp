@@ -1,6 +1,9 @@
 #include "viz/chart.h"
 
 #include <gtest/gtest.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
+#include <vtkSmartPointer.h>
 
 #include <cmath>
 #include <filesystem>
@@ -186,6 +189,48 @@ TEST(WriteChartPng, HistogramBarsReachTheirCounts) {
     const auto [i, j] = at(x, y);
     EXPECT_LT(image.distance(i, j, want), 0.1)
         << image.describe(i, j) << " at data (" << x << ", " << y << ")";
+  }
+  fs::remove(png);
+}
+
+// Every message VTK prints while it lives (errors and warnings included).
+class CapturedVtkOutput : public vtkOutputWindow {
+ public:
+  static CapturedVtkOutput* New();
+  vtkTypeMacro(CapturedVtkOutput, vtkOutputWindow);
+  void DisplayText(const char* text) override { text_ += text; }
+  const std::string& text() const { return text_; }
+
+ private:
+  std::string text_;
+};
+vtkStandardNewMacro(CapturedVtkOutput);
+
+// A sweep of one case charts one-point series (Fig. 2, profiles per N_r): a
+// line through one point is drawn as its marker, silently.
+TEST(WriteChartPng, AOnePointLineIsDrawnAsItsPointWithoutVtkMessages) {
+  Chart c;
+  c.x_range = std::array<double, 2>{0, 10};
+  c.y_range = std::array<double, 2>{0, 1};
+  c.legend = true;
+  Series line{.label = "one case", .x = {5}, .y = {0.5}, .style = SeriesStyle::kLine, .color = kRed};
+  Series with_points = line;
+  with_points.style = SeriesStyle::kLinePoints;
+  with_points.x = {2};
+  with_points.yerr = {0.1};
+  with_points.color = kGreen;
+  c.series = {line, with_points};
+  const fs::path png = temp_file("one_point.png");
+  const vtkSmartPointer<vtkOutputWindow> before = vtkOutputWindow::GetInstance();
+  vtkNew<CapturedVtkOutput> captured;
+  vtkOutputWindow::SetInstance(captured);
+  const ChartLayout layout = write_chart_png(c, png, 600, 400);
+  vtkOutputWindow::SetInstance(before);
+  EXPECT_EQ(captured->text(), "");
+  const ImageProbe image(png);
+  for (auto [x, colour] : {std::pair{5.0, kRed}, std::pair{2.0, kGreen}}) {
+    const auto [i, j] = pixel(layout, x, 0.5);
+    EXPECT_LT(image.nearest(i, j, colour), 0.1) << image.describe(i, j) << " at x = " << x;
   }
   fs::remove(png);
 }
