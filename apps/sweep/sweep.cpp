@@ -70,6 +70,48 @@ std::string number_text(double x) {
   return s.str();
 }
 
+// The scene keys in which a case's stored trajectory or carried checkpoint may differ from the plan:
+// the run's length (a later plan may change it; the case is then lengthened in place) and its
+// stability checks (a continuation's --continue-set, which does not stick).
+enum class RunControl { kLength, kStabilityCheck };
+struct RunControlKey {
+  const char* key;
+  RunControl kind;
+  std::string (*value)(const io::Scene&);
+};
+constexpr RunControlKey kRunControlKeys[] = {
+    {"run.duration", RunControl::kLength, [](const io::Scene& s) { return number_text(s.duration); }},
+    {"run.after_steady", RunControl::kLength, [](const io::Scene& s) { return number_text(s.after_steady); }},
+    {"run.max_overlap", RunControl::kStabilityCheck,
+     [](const io::Scene& s) { return number_text(s.max_overlap); }},
+    {"run.check_every", RunControl::kStabilityCheck,
+     [](const io::Scene& s) { return std::to_string(s.check_every); }},
+};
+
+std::optional<RunControl> run_control_kind(const std::string& key) {
+  for (const auto& k : kRunControlKeys)
+    if (key == k.key) return k.kind;
+  return std::nullopt;
+}
+
+// "a, b and c": the run-control keys of one kind, or all of them.
+std::string run_control_key_list(std::optional<RunControl> kind, const std::string& last_joint) {
+  std::vector<std::string> keys;
+  for (const auto& k : kRunControlKeys)
+    if (!kind || k.kind == *kind) keys.emplace_back(k.key);
+  std::string text;
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    text += (i == 0 ? "" : i + 1 == keys.size() ? last_joint : ", ") + keys[i];
+  return text;
+}
+
+// The scene's run-control values as --set overrides (key=value, exact).
+std::vector<std::string> run_control_of(const io::Scene& scene) {
+  std::vector<std::string> overrides;
+  for (const auto& k : kRunControlKeys) overrides.push_back(std::string(k.key) + "=" + k.value(scene));
+  return overrides;
+}
+
 enum class TrajectoryState { kMissing, kComplete, kContinuable, kUnusable };
 
 struct TrajectoryInfo {
@@ -89,19 +131,13 @@ TrajectoryInfo inspect_trajectory(const fs::path& traj, const io::Scene& scene) 
     return {TrajectoryState::kUnusable, 0};  // killed before its first flush
   }
   if (reader->scene().resolved != io::to_ini(scene)) {
-    // Only the run's length (run.duration, run.after_steady: a case is then
-    // lengthened from its checkpoint, in place) and its stability checks (a
-    // continuation's --continue-set) may differ.
-    io::Scene stored = io::parse_scene(reader->scene().resolved, traj.string() + " (stored scene)");
-    stored.duration = scene.duration;
-    stored.after_steady = scene.after_steady;
-    stored.max_overlap = scene.max_overlap;
-    stored.check_every = scene.check_every;
+    const io::Scene stored =
+        io::parse_scene(reader->scene().resolved, traj.string() + " (stored scene)", run_control_of(scene));
     if (io::to_ini(stored) != io::to_ini(scene)) {
       throw std::runtime_error(traj.string() +
-                               " was made with other scene parameters than this sweep's case "
-                               "(only run.duration, run.after_steady, run.max_overlap and run.check_every "
-                               "may change); use a new --out folder (or remove the case folder)");
+                               " was made with other scene parameters than this sweep's case (only " +
+                               run_control_key_list(std::nullopt, " and ") +
+                               " may change); use a new --out folder (or remove the case folder)");
     }
   }
   const double last = reader->num_frames() > 0 ? reader->times().back() : 0.0;
@@ -523,11 +559,10 @@ std::vector<Case> make_cases(const Plan& plan) {
 
 namespace {
 
-// The run's length (run.duration, run.after_steady) may change between two
-// sweeps into one folder: finished cases are then lengthened, not refused.
+// The run's length may change between two sweeps into one folder: finished
+// cases are then lengthened, not refused.
 bool sets_run_length(const std::string& override_text) {
-  const std::string key = override_text.substr(0, override_text.find('='));
-  return key == "run.duration" || key == "run.after_steady";
+  return run_control_kind(override_text.substr(0, override_text.find('='))) == RunControl::kLength;
 }
 
 // with_run_length = false: the form two sweeps are compared in, which also
@@ -597,8 +632,8 @@ std::vector<std::string> write_plan(const Plan& plan) {
     if (!extension) {
       throw std::runtime_error(
           path.string() +
-          " holds another sweep (scene, --vary or --set differ: --vary may gain values, and "
-          "only run.duration and run.after_steady may change); use a new --out folder");
+          " holds another sweep (scene, --vary or --set differ: --vary may gain values, and only " +
+          run_control_key_list(RunControl::kLength, " and ") + " may change); use a new --out folder");
     }
     added = *extension;
   }
@@ -726,10 +761,7 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
     // The case's length and stability checks, not the stored ones: a longer
     // window lengthens the run, and a --continue-set of an earlier continuation
     // does not stick. Then this one's --continue-set.
-    std::vector<std::string> restart = {"run.duration=" + number_text(c.scene.duration),
-                                        "run.after_steady=" + number_text(c.scene.after_steady),
-                                        "run.max_overlap=" + number_text(c.scene.max_overlap),
-                                        "run.check_every=" + std::to_string(c.scene.check_every)};
+    std::vector<std::string> restart = run_control_of(c.scene);
     restart.insert(restart.end(), continue_set.begin(), continue_set.end());
     std::string with_set;
     for (const auto& o : continue_set) with_set += (with_set.empty() ? " with --continue-set " : ", ") + o;
@@ -834,10 +866,11 @@ bool run_case(const Plan& plan, const Case& c, int threads, int jobs, const std:
 void check_continue_set(const std::vector<std::string>& items, const std::vector<Case>& cases) {
   for (const auto& item : items) {
     const std::string key = trim(item.substr(0, item.find('=')));
-    if (item.find('=') == std::string::npos || (key != "run.max_overlap" && key != "run.check_every")) {
-      throw std::runtime_error("--continue-set " + item +
-                               ": expected run.max_overlap=X or run.check_every=N (the stability checks of a "
-                               "continuation; a change of the physics is a --set in a new --out folder)");
+    if (item.find('=') == std::string::npos || run_control_kind(key) != RunControl::kStabilityCheck) {
+      throw std::runtime_error("--continue-set " + item + ": expected KEY=VALUE with KEY " +
+                               run_control_key_list(RunControl::kStabilityCheck, " or ") +
+                               " (the stability checks of a continuation; a change of the physics is a "
+                               "--set in a new --out folder)");
     }
   }
   for (const auto& c : cases) {

@@ -467,6 +467,43 @@ TEST(Sweep, ALongerWindowLengthensAFinishedCaseInPlace) {
       << read_text(dir / "log4.txt");
 }
 
+// A case folder whose run.h5 was made with other physics (here: copied from
+// another sweep's) is refused, naming the file and what may differ, and the
+// file is left as it was; one that differs in the stability checks only is
+// this case's trajectory and is analysed.
+TEST(Sweep, ATrajectoryOfOtherPhysicsIsRefusedAndLeftAsItIs) {
+  const fs::path dir = scratch("other_physics");
+  const std::string base = kScene + " --vary lubricant.number_ratio=0" + kShort;
+  ASSERT_EQ(sweep(base + " --out " + (dir / "a").string(), dir / "a.txt"), 0) << read_text(dir / "a.txt");
+  const fs::path made = dir / "a" / kCase0 / "run.h5";
+  const auto place = [&](const std::string& out) {
+    fs::create_directories(dir / out / kCase0);
+    fs::copy_file(made, dir / out / kCase0 / "run.h5");
+    return dir / out / kCase0 / "run.h5";
+  };
+  const fs::path other = place("b");
+  ASSERT_EQ(sweep(base + " --set contact.poisson_ratio=0.25 --out " + (dir / "b").string(), dir / "b.txt"),
+            1);
+  const std::string log = read_text(dir / "b.txt");
+  EXPECT_NE(
+      log.find(other.string() + " was made with other scene parameters than this sweep's case (only "
+                                "run.duration, run.after_steady, run.max_overlap and run.check_every may "
+                                "change)"),
+      std::string::npos)
+      << log;
+  EXPECT_EQ(read_text(other), read_text(made));
+  EXPECT_FALSE(fs::exists(dir / "b" / kCase0 / "analysis"));
+
+  place("c");
+  ASSERT_EQ(sweep(base + " --set run.max_overlap=0.3 --set run.check_every=7 --out " + (dir / "c").string(),
+                  dir / "c.txt"),
+            0)
+      << read_text(dir / "c.txt");
+  EXPECT_EQ(read_text(dir / "c" / kCase0 / "analysis" / "summary.json").find("nan"), std::string::npos);
+  EXPECT_EQ(at(summary_of(dir / "c" / kCase0), {"flow", "flow_rate_bulk", "mean"}),
+            at(summary_of(dir / "a" / kCase0), {"flow", "flow_rate_bulk", "mean"}));
+}
+
 // A case parked (--park), its trajectory gone (another machine: only carry/
 // and the case's small files committed), continued by the same sweep command
 // from the carried checkpoint and analysed by merging the segments: the same
@@ -1222,9 +1259,10 @@ TEST(SweepArguments, BadContinueSetIsAClearError) {
   const fs::path dir = scratch("bad_continue_set");
   const std::map<std::string, std::string> cases = {
       {"run.time_step=2e-5",
-       "--continue-set run.time_step=2e-5: expected run.max_overlap=X or run.check_every=N"},
-      {"run.max_overlap", "--continue-set run.max_overlap: expected run.max_overlap=X"},
-      {"run.max_overlap=0", "run.max_overlap"},  // the scene's own validation
+       "--continue-set run.time_step=2e-5: expected KEY=VALUE with KEY run.max_overlap or run.check_every"},
+      {"run.max_overlap", "--continue-set run.max_overlap: expected KEY=VALUE"},
+      {"run.duration=2", "--continue-set run.duration=2: expected KEY=VALUE"},  // a length is the plan's
+      {"run.max_overlap=0", "run.max_overlap"},                                 // the scene's own validation
       {"run.check_every=0.5", "run.check_every"},
       {"run.max_overlap=0.3 --park", "--continue-set applies to the cases a sweep continues"},
   };
