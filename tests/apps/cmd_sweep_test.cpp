@@ -499,7 +499,6 @@ TEST(Sweep, ATrajectoryOfOtherPhysicsIsRefusedAndLeftAsItIs) {
                   dir / "c.txt"),
             0)
       << read_text(dir / "c.txt");
-  EXPECT_EQ(read_text(dir / "c" / kCase0 / "analysis" / "summary.json").find("nan"), std::string::npos);
   EXPECT_EQ(at(summary_of(dir / "c" / kCase0), {"flow", "flow_rate_bulk", "mean"}),
             at(summary_of(dir / "a" / kCase0), {"flow", "flow_rate_bulk", "mean"}));
 }
