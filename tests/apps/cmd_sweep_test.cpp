@@ -45,8 +45,11 @@ const std::string kShort =
 
 fs::path scratch(const std::string& name) { return apps_test::scratch("sweep", name); }
 
+// Run from the temp folder: the report names the scene relative to the working folder when it
+// lies below it, so a test launched from the source root would otherwise read other commands.
 int sweep(const std::string& args, const fs::path& log) {
-  return shell(std::string(POWDERFLOW_BINARY) + " sweep " + args, log);
+  return shell("cd " + fs::temp_directory_path().string() + " && " + POWDERFLOW_BINARY + " sweep " + args,
+               log);
 }
 
 io::Json summary_of(const fs::path& case_dir) {
