@@ -45,11 +45,11 @@ const std::string kShort =
 
 fs::path scratch(const std::string& name) { return apps_test::scratch("sweep", name); }
 
-// Run from the temp folder: the report names the scene relative to the working folder when it
-// lies below it, so a test launched from the source root would otherwise read other commands.
+// Run from the log's (scratch) folder, which no source tree lies below: the report names the scene
+// relative to the working folder when it lies below it, so a test launched from the source root
+// (or from a folder above a clone) would otherwise read other commands.
 int sweep(const std::string& args, const fs::path& log) {
-  return shell("cd " + fs::temp_directory_path().string() + " && " + POWDERFLOW_BINARY + " sweep " + args,
-               log);
+  return shell("cd " + log.parent_path().string() + " && " + POWDERFLOW_BINARY + " sweep " + args, log);
 }
 
 io::Json summary_of(const fs::path& case_dir) {
