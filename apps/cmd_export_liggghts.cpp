@@ -10,6 +10,7 @@
 #include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
 #include "io/scene.h"
+#include "io/shell_word.h"
 
 namespace po = boost::program_options;
 
@@ -118,10 +119,11 @@ int cmd_export_liggghts(const Args& args) {
   }
   std::cout << "wrote " << output << " and " << (folder / deck.data_file).string() << " ("
             << initial.particles.size() << " particles)\n"
-            << "run:  cd " << (folder.empty() ? "." : folder.string()) << " && liggghts -in "
-            << std::filesystem::path(output).filename().string() << "\n"
-            << "  or: mpirun -np 2 liggghts -in " << std::filesystem::path(output).filename().string() << "\n"
-            << "then: powderflow analyze " << deck.dump_file << " --dt " << scene.time_step
+            << "run:  cd " << (folder.empty() ? "." : io::shell_word(folder)) << " && liggghts -in "
+            << io::shell_word(std::filesystem::path(output).filename()) << "\n"
+            << "  or: mpirun -np 2 liggghts -in " << io::shell_word(std::filesystem::path(output).filename())
+            << "\n"
+            << "then: powderflow analyze " << io::shell_word(deck.dump_file) << " --dt " << scene.time_step
             << " --species-map 1=bulk,2=lubricant,3=bed --out analysis/\n";
   return 0;
 }

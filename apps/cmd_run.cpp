@@ -16,6 +16,7 @@
 #include "apps/pause_meter.h"
 #include "apps/stop_signal.h"
 #include "io/scene.h"
+#include "io/shell_word.h"
 #include "sim/chute_run.h"
 #include "sim/memory_estimate.h"
 
@@ -211,7 +212,7 @@ int cmd_run(const Args& args) {
   print_summary(summary, options.output, pauses.seconds());
   if (summary.stopped) {
     std::cerr << "powderflow run: stopped by signal " << stop_signal() << " at t = " << summary.final_time
-              << " tau; continue with powderflow run --restart " << options.output << "\n";
+              << " tau; continue with powderflow run --restart " << io::shell_word(options.output) << "\n";
     return 128 + stop_signal();
   }
   return 0;

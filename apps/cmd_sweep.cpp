@@ -10,6 +10,7 @@
 #include "apps/stop_signal.h"
 #include "apps/sweep/report.h"
 #include "apps/sweep/sweep.h"
+#include "io/shell_word.h"
 
 namespace po = boost::program_options;
 
@@ -144,9 +145,9 @@ int cmd_sweep(const Args& args) {
     if (vm.count("liggghts")) {
       sweep::export_liggghts_cases(plan, cases);
       std::cout << "LIGGGHTS decks in " << plan.out.string() << "/case_*/in.scene\n"
-                << "run:  sbatch " << (plan.out / "slurm_array.sh").string() << "   or   sh "
-                << (plan.out / "run_all.sh").string() << "\n"
-                << "then: powderflow sweep --ingest " << plan.out.string() << "\n";
+                << "run:  sbatch " << io::shell_word(plan.out / "slurm_array.sh") << "   or   sh "
+                << io::shell_word(plan.out / "run_all.sh") << "\n"
+                << "then: powderflow sweep --ingest " << io::shell_word(plan.out) << "\n";
       return 0;
     }
     const auto* stop = stop_on_signals(
@@ -156,7 +157,7 @@ int cmd_sweep(const Args& args) {
       std::cout << "stopped by signal " << stop_signal() << ": the running cases are parked; commit "
                 << plan.out.string() << kParkedFiles
                 << "the same sweep command continues them (here or on another machine); the report so far: "
-                << "powderflow sweep --interim " << plan.out.string() << "\n";
+                << "powderflow sweep --interim " << io::shell_word(plan.out) << "\n";
       return 128 + stop_signal();
     }
     std::string unfinished;  // only --only can leave cases unrun
@@ -166,7 +167,7 @@ int cmd_sweep(const Args& args) {
     if (!only.empty() && !unfinished.empty()) {
       std::cout << "no report yet: " << plan.vary.key << " =" << unfinished
                 << " not finished (the same command without --only runs them; the report so far: powderflow "
-                << "sweep --interim " << plan.out.string() << ")\n";
+                << "sweep --interim " << io::shell_word(plan.out) << ")\n";
       return 0;
     }
   }

@@ -47,11 +47,14 @@ PROBE
 # The probe goes right after <head>.
 sed "/<head>/r $work/probe.html" "$report" > "$work/page.html"
 
+# $flags is split into words, so no path goes in it (TMPDIR or the report's folder may hold a space).
 flags="--headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
---disable-component-update --disable-sync --user-data-dir=$work/profile --host-resolver-rules=MAP*~NOTFOUND"
+--disable-component-update --disable-sync --host-resolver-rules=MAP*~NOTFOUND"
+# A path as a file:// URL: the characters a URL reads otherwise, percent-encoded.
+file_url() { printf 'file://%s' "$1" | sed 's/%/%25/g; s/ /%20/g; s/#/%23/g; s/?/%3F/g'; }
 # shellcheck disable=SC2086
-"$chromium" $flags --enable-logging=stderr --v=0 --virtual-time-budget=10000 --dump-dom "file://$work/page.html" \
-  > "$work/dom.html" 2> "$work/chromium.log"
+"$chromium" $flags --user-data-dir="$work/profile" --enable-logging=stderr --v=0 --virtual-time-budget=10000 \
+  --dump-dom "$(file_url "$work/page.html")" > "$work/dom.html" 2> "$work/chromium.log"
 status=0
 result=$(sed -n "/REPORT-CHECK/,/END-CHECK/p" "$work/dom.html" | sed "s/.*REPORT-CHECK/REPORT-CHECK/; s/END-CHECK.*/END-CHECK/")
 if [ -z "$result" ]; then
@@ -71,7 +74,8 @@ images=$(echo "$result" | head -1 | sed -n 's/.*images=\([0-9]*\).*/\1/p')
 [ "${images:-0}" -gt 0 ] || { echo "report_check: the report has no image" >&2; status=1; }
 if [ -n "$screenshot" ] && [ "$status" -eq 0 ]; then
   # shellcheck disable=SC2086
-  "$chromium" $flags --screenshot="$screenshot" --window-size=1200,3000 "file://$(realpath "$report")" \
+  "$chromium" $flags --user-data-dir="$work/profile" --screenshot="$screenshot" --window-size=1200,3000 \
+    "$(file_url "$(realpath "$report")")" \
     > /dev/null 2>&1 || { echo "report_check: screenshot failed" >&2; status=1; }
 fi
 exit $status

@@ -8,6 +8,7 @@
 
 #include "io/h5md_reader.h"
 #include "io/h5md_writer.h"
+#include "io/shell_word.h"
 #include "sim/engine.h"
 #include "sim/scene_builder.h"
 
@@ -290,8 +291,8 @@ RunSummary continue_chute(const std::string& path, const RunOptions& options) {
     // the old step's grid: appending the new one would repeat their times.
     std::ostringstream msg;
     msg << path << ": run.time_step " << scene.time_step << " differs from the run's "
-        << restart.stored_time_step << ": continue it into a new file (powderflow run --restart " << path
-        << " -o NEXT.h5 --set run.time_step=...)";
+        << restart.stored_time_step << ": continue it into a new file (powderflow run --restart "
+        << io::shell_word(path) << " -o NEXT.h5 --set run.time_step=...)";
     throw std::runtime_error(msg.str());
   }
   // In place a finished run stays as it is (a run killed after its last

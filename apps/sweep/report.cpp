@@ -15,6 +15,7 @@
 #include "io/h5md_reader.h"
 #include "io/liggghts_deck.h"
 #include "io/liggghts_dump.h"
+#include "io/shell_word.h"
 #include "viz/chart.h"
 #include "viz/markup_escape.h"
 #include "viz/render.h"
@@ -626,16 +627,16 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
             return v;
           }());
   {
-    std::string cmd =
-        "powderflow sweep " + scene_as_typed_here(plan.scene_path) + " --vary " + plan.vary.key + "=";
+    std::string cmd = "powderflow sweep " + io::shell_word(scene_as_typed_here(plan.scene_path)) +
+                      " --vary " + plan.vary.key + "=";
     for (std::size_t k = 0; k < plan.vary.value_texts.size(); ++k)
       cmd += (k ? "," : "") + plan.vary.value_texts[k];
     for (const auto& w : plan.with) {
       cmd += " --with " + w.key + "=";
       for (std::size_t k = 0; k < w.value_texts.size(); ++k) cmd += (k ? "," : "") + w.value_texts[k];
     }
-    cmd += " --out " + plan.out.string();
-    for (const auto& o : plan.overrides) cmd += " --set " + o;
+    cmd += " --out " + io::shell_word(plan.out);
+    for (const auto& o : plan.overrides) cmd += " --set " + io::shell_word(o);
     para("Made by `" + cmd +
          "`. Reference: the paper `lubricated-chute-flow-paper.txt` (Figs. 2–4). "
          "Every mean is over the case's averaging window with block-averaging standard errors "
@@ -651,7 +652,7 @@ void write_report(const Plan& plan, const std::vector<CaseResult>& results_in, c
     }
     for (const auto& m : left_out) missing += (missing.empty() ? "" : ", ") + m;
     const bool base_unfinished = base && !results[*base].interim.empty();
-    para("**Interim report** (`powderflow sweep --interim " + plan.out.string() +
+    para("**Interim report** (`powderflow sweep --interim " + io::shell_word(plan.out) +
          "`): not every case is finished." +
          (carried.empty() ? ""
                           : " Unfinished cases, shown as their carried segments merged so far: " + carried +

@@ -12,18 +12,21 @@
 #include "io/h5md_writer.h"
 #include "io/json.h"
 #include "io/scene.h"
+#include "io/shell_word.h"
 
 namespace powderflow {
 namespace {
 
 namespace fs = std::filesystem;
+using io::shell_word;
 constexpr double kPi = std::numbers::pi;
 
 fs::path scratch(const std::string& name) {
-  // Per build: two checkouts testing at once must not share it.
+  // Per build: two checkouts testing at once must not share it. The space makes the commands
+  // quote their paths (a checkout or TMPDIR may hold one).
   const auto dir = fs::temp_directory_path() /
                    ("powderflow_analyze_test_" +
-                    std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000) + "_" + name);
+                    std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000) + " " + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -31,7 +34,7 @@ fs::path scratch(const std::string& name) {
 
 int analyze(const std::string& args, const fs::path& log) {
   const std::string cmd =
-      std::string(POWDERFLOW_BINARY) + " analyze " + args + " > " + log.string() + " 2>&1";
+      shell_word(POWDERFLOW_BINARY) + " analyze " + args + " > " + shell_word(log) + " 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -84,7 +87,7 @@ TEST(AnalyzeCommand, SteadyWindowContactsAndFlowRateOfALattice) {
   const auto dir = scratch("lattice");
   const auto dump = write_lattice_dump(dir);
   const auto out = dir / "out";
-  ASSERT_EQ(analyze(dump.string() + " --out " + out.string() +
+  ASSERT_EQ(analyze(shell_word(dump) + " --out " + shell_word(out) +
                         " --steady-window 0.2 --instants 11 --species-map 1=bulk",
                     dir / "log"),
             0)
@@ -111,9 +114,10 @@ TEST(AnalyzeCommand, SteadyWindowContactsAndFlowRateOfALattice) {
 
   // Against itself as reference: Q / Q0 = 1.
   const auto again = dir / "again";
-  ASSERT_EQ(analyze(dump.string() + " --out " + again.string() + " --all --reference " + out.string(),
-                    dir / "log2"),
-            0)
+  ASSERT_EQ(
+      analyze(shell_word(dump) + " --out " + shell_word(again) + " --all --reference " + shell_word(out),
+              dir / "log2"),
+      0)
       << read_text(dir / "log2");
   const auto r = summary(again);
   // --all also averages the 10 fast frames: Q = q (10 * 2 + 50 * 1) / 60.
@@ -125,13 +129,16 @@ TEST(AnalyzeCommand, SteadyWindowContactsAndFlowRateOfALattice) {
 
   // --from 0 --to 0.195: frames 0-19, ten fast and ten slow.
   const auto part = dir / "part";
-  ASSERT_EQ(analyze(dump.string() + " --out " + part.string() + " --from 0 --to 0.195", dir / "log3"), 0)
+  ASSERT_EQ(analyze(shell_word(dump) + " --out " + shell_word(part) + " --from 0 --to 0.195", dir / "log3"),
+            0)
       << read_text(dir / "log3");
   const auto p = summary(part);
   EXPECT_EQ(at(p, {"window", "frames_in_window"}), 20);
   EXPECT_NEAR(at(p, {"window", "to_time"}), 0.19, 1e-12);
   EXPECT_NEAR(at(p, {"flow", "mean_velocity_bulk", "mean"}), 1.5, 1e-12);
-  EXPECT_EQ(analyze(dump.string() + " --out " + (dir / "empty").string() + " --from 0.3 --to 0.2", dir / "log4"), 1);
+  EXPECT_EQ(analyze(shell_word(dump) + " --out " + shell_word(dir / "empty") + " --from 0.3 --to 0.2",
+                    dir / "log4"),
+            1);
   EXPECT_NE(read_text(dir / "log4").find("--to before the start"), std::string::npos) << read_text(dir / "log4");
 }
 
@@ -176,7 +183,8 @@ TEST(AnalyzeCommand, H5mdTrajectoryUsesItsRecordedSteadyStateTime) {
     writer.close();
   }
   const auto out = dir / "out";
-  ASSERT_EQ(analyze(path.string() + " --out " + out.string(), dir / "log"), 0) << read_text(dir / "log");
+  ASSERT_EQ(analyze(shell_word(path) + " --out " + shell_word(out), dir / "log"), 0)
+      << read_text(dir / "log");
   const auto s = summary(out);
   EXPECT_EQ(s.find("format")->as_string(), "h5md");
   EXPECT_EQ(s.find("window")->find("source")->as_string(), "recorded steady-state time");
@@ -220,7 +228,7 @@ TEST(AnalyzeCommand, ParticlesBelowTheBedAreCountedAsFallenOnly) {
     writer.close();
   }
   const auto out = dir / "out";
-  ASSERT_EQ(analyze(path.string() + " --all --out " + out.string(), dir / "log"), 0)
+  ASSERT_EQ(analyze(shell_word(path) + " --all --out " + shell_word(out), dir / "log"), 0)
       << read_text(dir / "log");
   const auto s = summary(out);
   EXPECT_EQ(at(s, {"fallen", "mean"}), 2);
@@ -247,9 +255,10 @@ TEST(AnalyzeCommand, StationarityComparesTheWindowsHalves) {
   };
   write(dir / "ramp.h5", 0.01);
   write(dir / "steady.h5", 0.0);
-  ASSERT_EQ(analyze((dir / "ramp.h5").string() + " --all --out " + (dir / "ramp").string(), dir / "log"), 0)
+  ASSERT_EQ(analyze(shell_word(dir / "ramp.h5") + " --all --out " + shell_word(dir / "ramp"), dir / "log"), 0)
       << read_text(dir / "log");
-  ASSERT_EQ(analyze((dir / "steady.h5").string() + " --all --out " + (dir / "steady").string(), dir / "log"), 0)
+  ASSERT_EQ(
+      analyze(shell_word(dir / "steady.h5") + " --all --out " + shell_word(dir / "steady"), dir / "log"), 0)
       << read_text(dir / "log");
   const auto ramp = summary(dir / "ramp"), steady = summary(dir / "steady");
   // Halves of v_x = 0.5 + 0.01 k: means 0.655 and 0.975 (k = 0..31, 32..63).
@@ -282,7 +291,8 @@ TEST(AnalyzeCommand, StationarityComparesTheWindowsHalves) {
 }
 
 int powderflow_run(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(POWDERFLOW_BINARY) + " run " + args + " --quiet > " + log.string() + " 2>&1";
+  const std::string cmd =
+      shell_word(POWDERFLOW_BINARY) + " run " + args + " --quiet > " + shell_word(log) + " 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -292,26 +302,35 @@ int powderflow_run(const std::string& args, const fs::path& log) {
 // the same summary, given the files in any order.
 TEST(AnalyzeCommand, SegmentsOfARunAnalyseAsTheWholeRun) {
   const auto dir = scratch("segments");
-  const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+  const std::string demo = shell_word(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini");
   const std::string common = " --set fill.settle_time=0.001 --set run.output_interval=0.0005";
   const auto whole = dir / "whole.h5", part = dir / "part.h5", seg1 = dir / "seg1.h5", seg2 = dir / "seg2.h5";
   const auto log = dir / "log";
-  ASSERT_EQ(powderflow_run(demo + " -o " + whole.string() + common + " --set run.duration=0.004", log), 0)
+  ASSERT_EQ(powderflow_run(demo + " -o " + shell_word(whole) + common + " --set run.duration=0.004", log), 0)
       << read_text(log);
-  ASSERT_EQ(powderflow_run(demo + " -o " + part.string() + common + " --set run.duration=0.002", log), 0)
+  ASSERT_EQ(powderflow_run(demo + " -o " + shell_word(part) + common + " --set run.duration=0.002", log), 0)
       << read_text(log);
-  ASSERT_EQ(powderflow_run("--restart " + part.string() + " -o " + seg1.string() + " --set run.duration=0.003", log), 0)
+  ASSERT_EQ(
+      powderflow_run(
+          "--restart " + shell_word(part) + " -o " + shell_word(seg1) + " --set run.duration=0.003", log),
+      0)
       << read_text(log);
   // seg2 continues from a checkpoint-only copy of seg1's end (the way a run moves between machines).
   const auto carry = dir / "carry.h5";
-  ASSERT_EQ(powderflow_run("--restart " + seg1.string() + " -o " + carry.string() + " --checkpoint-only", log), 0)
+  ASSERT_EQ(powderflow_run(
+                "--restart " + shell_word(seg1) + " -o " + shell_word(carry) + " --checkpoint-only", log),
+            0)
       << read_text(log);
-  ASSERT_EQ(powderflow_run("--restart " + carry.string() + " -o " + seg2.string() + " --set run.duration=0.004", log), 0)
+  ASSERT_EQ(
+      powderflow_run(
+          "--restart " + shell_word(carry) + " -o " + shell_word(seg2) + " --set run.duration=0.004", log),
+      0)
       << read_text(log);
 
-  ASSERT_EQ(analyze(whole.string() + " --all --out " + (dir / "a_whole").string(), log), 0) << read_text(log);
-  ASSERT_EQ(analyze(seg2.string() + " " + part.string() + " " + carry.string() + " " + seg1.string() + " --all --out " +
-                        (dir / "a_segments").string(),
+  ASSERT_EQ(analyze(shell_word(whole) + " --all --out " + shell_word(dir / "a_whole"), log), 0)
+      << read_text(log);
+  ASSERT_EQ(analyze(shell_word(seg2) + " " + shell_word(part) + " " + shell_word(carry) + " " +
+                        shell_word(seg1) + " --all --out " + shell_word(dir / "a_segments"),
                     log),
             0)
       << read_text(log);
@@ -323,30 +342,37 @@ TEST(AnalyzeCommand, SegmentsOfARunAnalyseAsTheWholeRun) {
   EXPECT_EQ(read_text(dir / "a_whole" / "flow_series.csv"), read_text(dir / "a_segments" / "flow_series.csv"));
 
   // A missing middle segment is a gap, named; so is a file of another run.
-  EXPECT_EQ(analyze(part.string() + " " + seg2.string() + " --all --out " + (dir / "gap").string(), log), 1);
+  EXPECT_EQ(
+      analyze(shell_word(part) + " " + shell_word(seg2) + " --all --out " + shell_word(dir / "gap"), log), 1);
   EXPECT_NE(read_text(log).find(seg2.string() + ": starts at step"), std::string::npos) << read_text(log);
   EXPECT_NE(read_text(log).find("after a gap"), std::string::npos) << read_text(log);
   const auto other = dir / "other.h5";
-  ASSERT_EQ(powderflow_run(demo + " -o " + other.string() + common + " --set run.duration=0.001 --set bulk.count=20", log), 0)
+  ASSERT_EQ(
+      powderflow_run(
+          demo + " -o " + shell_word(other) + common + " --set run.duration=0.001 --set bulk.count=20", log),
+      0)
       << read_text(log);
-  EXPECT_EQ(analyze(part.string() + " " + other.string() + " --all --out " + (dir / "other").string(), log), 1);
+  EXPECT_EQ(
+      analyze(shell_word(part) + " " + shell_word(other) + " --all --out " + shell_word(dir / "other"), log),
+      1);
   EXPECT_NE(read_text(log).find("not a segment of the same run"), std::string::npos) << read_text(log);
   EXPECT_FALSE(fs::exists(dir / "gap" / "summary.json"));
 }
 
 TEST(AnalyzeCommand, RealLiggghtsDumpAndErrors) {
   const auto dir = scratch("errors");
-  const std::string data = std::string(POWDERFLOW_SOURCE_DIR) + "/tests/data/liggghts/dump.tiny.gz";
-  ASSERT_EQ(analyze(data + " --out " + (dir / "tiny").string() + " --all --dt 1e-4 --contacts", dir / "log"),
+  const std::string data =
+      shell_word(std::string(POWDERFLOW_SOURCE_DIR) + "/tests/data/liggghts/dump.tiny.gz");
+  ASSERT_EQ(analyze(data + " --out " + shell_word(dir / "tiny") + " --all --dt 1e-4 --contacts", dir / "log"),
             0)
       << read_text(dir / "log");
   const auto s = summary(dir / "tiny");
   EXPECT_EQ(at(s, {"frames_total"}), 4);
   EXPECT_TRUE(fs::exists(dir / "tiny" / "contacts" / "contacts_300.csv"));
   // Steady state cannot be found in 0.03 tau with a 5 tau window: a clear error.
-  EXPECT_EQ(analyze(data + " --out " + (dir / "none").string() + " --dt 1e-4", dir / "log2"), 1);
+  EXPECT_EQ(analyze(data + " --out " + shell_word(dir / "none") + " --dt 1e-4", dir / "log2"), 1);
   EXPECT_NE(read_text(dir / "log2").find("no steady state"), std::string::npos) << read_text(dir / "log2");
-  EXPECT_EQ(analyze("/nonexistent.dump --out " + (dir / "x").string(), dir / "log3"), 1);
+  EXPECT_EQ(analyze("/nonexistent.dump --out " + shell_word(dir / "x"), dir / "log3"), 1);
   EXPECT_NE(read_text(dir / "log3").find("/nonexistent.dump"), std::string::npos) << read_text(dir / "log3");
 }
 

@@ -16,14 +16,16 @@
 
 #include "io/h5md_reader.h"
 #include "io/liggghts_dump.h"
+#include "io/shell_word.h"
 #include "tests/apps/shell_program.h"
 
 namespace powderflow {
 namespace {
 
 namespace fs = std::filesystem;
+using io::shell_word;
 
-const std::string kScene = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+const std::string kScene = shell_word(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini");
 // The demo as it is: 1.5 tau settling, 0.5 tau of flow at dt = 1e-5 (the bulk on the bed, its
 // lubricant on it: ~350 contacts); a frame and a checkpoint every 0.05 tau.
 const std::string kSettled = " --set run.output_interval=0.05";
@@ -72,15 +74,15 @@ double mean_bulk_vx(const io::Frame& f) {
 
 TEST(ExportLiggghts, ARestartedDeckContinuesTheTrajectoryFromItsCheckpoint) {
   const fs::path dir = scratch("restart"), lg = dir / "lg";
-  ASSERT_EQ(powderflow("run " + kScene + " -o " + (dir / "run.h5").string() + kSettled, dir / "run.txt"), 0)
+  ASSERT_EQ(powderflow("run " + kScene + " -o " + shell_word(dir / "run.h5") + kSettled, dir / "run.txt"), 0)
       << read_text(dir / "run.txt");
   const io::Checkpoint cp = io::H5mdReader((dir / "run.h5").string()).read_checkpoint();
   const io::Frame& state = cp.frame;
   ASSERT_EQ(state.step, 50000);  // the run's end: 0.5 tau of flow at dt = 1e-5
   fs::create_directories(lg);
   // 0.1 tau more, a dump every 0.01 tau.
-  ASSERT_EQ(powderflow("export-liggghts --restart " + (dir / "run.h5").string() + " -o " +
-                           (lg / "in.scene").string() + " --set run.duration=0.6 --dump-every 1000",
+  ASSERT_EQ(powderflow("export-liggghts --restart " + shell_word(dir / "run.h5") + " -o " +
+                           shell_word(lg / "in.scene") + " --set run.duration=0.6 --dump-every 1000",
                        dir / "export.txt"),
             0)
       << read_text(dir / "export.txt");
@@ -100,7 +102,7 @@ TEST(ExportLiggghts, ARestartedDeckContinuesTheTrajectoryFromItsCheckpoint) {
 
   if (!have_liggghts())
     GTEST_SKIP() << "liggghts not installed (apt-get install --no-install-recommends liggghts)";
-  ASSERT_EQ(shell("cd " + lg.string() + " && liggghts -in in.scene -log none", dir / "liggghts.txt"), 0)
+  ASSERT_EQ(shell("cd " + shell_word(lg) + " && liggghts -in in.scene -log none", dir / "liggghts.txt"), 0)
       << read_text(dir / "liggghts.txt");
   io::LiggghtsDumpOptions options;
   options.time_step = 1e-5;
@@ -123,7 +125,7 @@ TEST(ExportLiggghts, ARestartedDeckContinuesTheTrajectoryFromItsCheckpoint) {
   // Our own continuation over the same 0.1 tau: the contacts change the bulk's mean velocity alike
   // (what differs from the free fall along the chute, g sin 24° t). LIGGGHTS's tangential springs
   // restart from zero and its hertz damping is its own closed form: compared to 5 % (0.8 % seen).
-  ASSERT_EQ(powderflow("run --restart " + (dir / "run.h5").string() + " -o " + (dir / "ours.h5").string() +
+  ASSERT_EQ(powderflow("run --restart " + shell_word(dir / "run.h5") + " -o " + shell_word(dir / "ours.h5") +
                            " --set run.duration=0.6",
                        dir / "ours.txt"),
             0)
@@ -143,10 +145,10 @@ TEST(ExportLiggghts, ARestartedDeckContinuesTheTrajectoryFromItsCheckpoint) {
 
 TEST(ExportLiggghtsArguments, ARestartThatCannotContinueIsAClearError) {
   const fs::path dir = scratch("restart_bad");
-  ASSERT_EQ(powderflow("run " + kScene + " -o " + (dir / "run.h5").string() + kShort, dir / "run.txt"), 0)
+  ASSERT_EQ(powderflow("run " + kScene + " -o " + shell_word(dir / "run.h5") + kShort, dir / "run.txt"), 0)
       << read_text(dir / "run.txt");
   const std::string restart =
-      " --restart " + (dir / "run.h5").string() + " -o " + (dir / "in.scene").string();
+      " --restart " + shell_word(dir / "run.h5") + " -o " + shell_word(dir / "in.scene");
   const auto fails_with = [&](const std::string& args, const std::string& message) {
     EXPECT_EQ(powderflow("export-liggghts" + args, dir / "log.txt"), 1) << args;
     EXPECT_NE(read_text(dir / "log.txt").find(message), std::string::npos) << read_text(dir / "log.txt");
@@ -160,7 +162,7 @@ TEST(ExportLiggghtsArguments, ARestartThatCannotContinueIsAClearError) {
   fails_with(restart + " --set run.duration=1 --recycle-height 0.5",
              "--recycle-height: expected a multiple of the state's height above 1");
   std::ofstream(dir / "not.h5") << "not a trajectory\n";
-  fails_with(" --restart " + (dir / "not.h5").string() + " -o " + (dir / "in.scene").string(),
+  fails_with(" --restart " + shell_word(dir / "not.h5") + " -o " + shell_word(dir / "in.scene"),
              (dir / "not.h5").string());
 }
 

@@ -25,6 +25,7 @@ namespace fs = std::filesystem;
 
 using apps_test::powderflow;
 using apps_test::read_text;
+using io::shell_word;
 
 io::Json summary(const fs::path& dir) {
   return io::Json::parse(read_text(dir / "summary.json"), "summary.json");
@@ -80,16 +81,16 @@ void expect_same_means(const fs::path& whole, const fs::path& merged, const std:
 }
 
 TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
-  // Per build: two checkouts testing at once must not share it.
+  // Per build: two checkouts testing at once must not share it; a space, as apps_test::scratch.
   const fs::path dir =
       fs::temp_directory_path() /
-      ("powderflow_merge_test_" + std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000));
+      ("powderflow merge_test_" + std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const auto log = dir / "log";
-  const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+  const std::string demo = shell_word(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini");
   const std::string common = " --quiet --set fill.settle_time=0.001 --set run.output_interval=0.0005";
-  const auto path = [&](const char* name) { return (dir / name).string(); };
+  const auto path = [&](const std::string& name) { return shell_word(dir / name); };
   ASSERT_EQ(powderflow("run " + demo + " -o " + path("whole.h5") + common + " --set run.duration=0.004", log),
             0)
       << read_text(log);
@@ -112,7 +113,10 @@ TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
             0)
       << read_text(log);
   for (const char* name : {"whole", "part", "seg1", "seg2"}) {
-    ASSERT_EQ(powderflow(std::string("analyze ") + path(name) + ".h5 --all -o " + path(name) + "_a", log), 0)
+    ASSERT_EQ(powderflow("analyze " + path(std::string(name) + ".h5") + " --all -o " +
+                             path(std::string(name) + "_a"),
+                         log),
+              0)
         << read_text(log);
   }
   ASSERT_EQ(powderflow("merge " + path("seg2_a") + " " + path("part_a") + " " + path("seg1_a") + " -o " +

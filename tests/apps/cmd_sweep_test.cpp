@@ -27,6 +27,7 @@
 #include "io/h5md_reader.h"
 #include "io/json.h"
 #include "io/scene.h"
+#include "io/shell_word.h"
 #include "tests/apps/shell_program.h"
 
 namespace powderflow {
@@ -35,8 +36,10 @@ namespace {
 namespace fs = std::filesystem;
 using apps_test::read_text;
 using apps_test::shell;
+using io::shell_word;
 
 const std::string kScene = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+const std::string kSceneArg = shell_word(kScene);  // as a command's word
 // Short cases: 0.02 tau settling + 0.04 tau flow at the demo's dt = 1e-5,
 // a frame (and a checkpoint) every 0.005 tau.
 const std::string kShort =
@@ -49,7 +52,8 @@ fs::path scratch(const std::string& name) { return apps_test::scratch("sweep", n
 // relative to the working folder when it lies below it, so a test launched from the source root
 // (or from a folder above a clone) would otherwise read other commands.
 int sweep(const std::string& args, const fs::path& log) {
-  return shell("cd " + log.parent_path().string() + " && " + POWDERFLOW_BINARY + " sweep " + args, log);
+  return shell(
+      "cd " + shell_word(log.parent_path()) + " && " + shell_word(POWDERFLOW_BINARY) + " sweep " + args, log);
 }
 
 io::Json summary_of(const fs::path& case_dir) {
@@ -97,7 +101,7 @@ pid_t start_sweep(const std::string& args, const fs::path& log) {
   const pid_t pid = fork();
   if (pid == 0) {
     const std::string cmd =
-        std::string("exec ") + POWDERFLOW_BINARY + " sweep " + args + " > " + log.string() + " 2>&1";
+        "exec " + shell_word(POWDERFLOW_BINARY) + " sweep " + args + " > " + shell_word(log) + " 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -131,8 +135,8 @@ const std::string kCase100 = "case_lubricant.number_ratio=100";
 class TinySweep : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("powderflow_sweep_test_" + apps_test::build_tag() + "_tiny"));
+    dir_ = new fs::path(fs::temp_directory_path() / ("powderflow_sweep_test_" + apps_test::build_tag() +
+                                                     " tiny"));  // a space, as scratch()
     fs::create_directories(*dir_);
     const int lock = open((*dir_ / "lock").c_str(), O_CREAT | O_RDWR, 0644);
     flock(lock, LOCK_EX);
@@ -141,9 +145,9 @@ class TinySweep : public ::testing::Test {
                              fs::last_write_time(plan) < fs::last_write_time("/proc/self/exe"))) {
       fs::remove_all(*dir_ / "out");
     }
-    status_ =
-        sweep(kScene + " --vary lubricant.number_ratio=0,10,100 --out " + (*dir_ / "out").string() + kShort,
-              *dir_ / "log.txt");
+    status_ = sweep(
+        kSceneArg + " --vary lubricant.number_ratio=0,10,100 --out " + shell_word(*dir_ / "out") + kShort,
+        *dir_ / "log.txt");
     flock(lock, LOCK_UN);
     close(lock);
   }
@@ -160,7 +164,7 @@ class TinySweep : public ::testing::Test {
 TEST(Sweep, ASteadyCaseIsReportedSteady) {
   const auto dir = scratch("steady");
   const std::string args =
-      kScene + " --vary lubricant.number_ratio=0 --out " + (dir / "out").string() + kShort +
+      kSceneArg + " --vary lubricant.number_ratio=0 --out " + shell_word(dir / "out") + kShort +
       " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
       " --set run.after_steady=0.015";
   ASSERT_EQ(sweep(args, dir / "log.txt"), 0) << read_text(dir / "log.txt");
@@ -199,7 +203,7 @@ double mean_from(const fs::path& instants, const std::string& column, double fro
 // Two short cases (N_r = 0, 10) with a frame every 0.0005 tau: 40 instants in
 // the window (the last half), enough for the block averages and MSER-5.
 std::string two_dense_cases(const fs::path& out) {
-  return kScene + " --vary lubricant.number_ratio=0,10 --out " + out.string() +
+  return kSceneArg + " --vary lubricant.number_ratio=0,10 --out " + shell_word(out) +
          " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.0005"
          " --set run.flush_every=10";
 }
@@ -300,7 +304,7 @@ TEST(Sweep, MarksErrorBarsWithoutABlockPlateau) {
   EXPECT_NE(read_text(dir / "log2.txt").find("skipped (finished"), std::string::npos);
   check(!plateau, summary);
   // --status says it too, on the case's line.
-  ASSERT_EQ(sweep("--status " + (dir / "out").string(), dir / "status.txt"), 0)
+  ASSERT_EQ(sweep("--status " + shell_word(dir / "out"), dir / "status.txt"), 0)
       << read_text(dir / "status.txt");
   const std::string status = read_text(dir / "status.txt");
   const auto line = status.find("  " + kCase0 + ": ");
@@ -411,8 +415,8 @@ TEST_F(TinySweep, HtmlIsSelfContainedAndEmbedsTheSameImages) {
 // offline). A copy with one image's data cut short must fail the check.
 TEST_F(TinySweep, OpensInHeadlessChromiumAndABrokenImageFails) {
   ASSERT_EQ(status_, 0);
-  const std::string check = std::string(POWDERFLOW_SOURCE_DIR) + "/scripts/report_check.sh ";
-  const int ok = shell("sh " + check + (out() / "report.html").string(), *dir_ / "check.txt");
+  const std::string check = shell_word(std::string(POWDERFLOW_SOURCE_DIR) + "/scripts/report_check.sh") + " ";
+  const int ok = shell("sh " + check + shell_word(out() / "report.html"), *dir_ / "check.txt");
   if (ok == 77)
     GTEST_SKIP() << "chromium is not installed (apt-get install chromium): "
                  << read_text(*dir_ / "check.txt");
@@ -422,7 +426,7 @@ TEST_F(TinySweep, OpensInHeadlessChromiumAndABrokenImageFails) {
   const auto data = html.find("base64,") + 7;
   html.replace(data, 64, "AAAA");  // the PNG signature and header are gone
   std::ofstream(*dir_ / "broken.html") << html;
-  const int broken = shell("sh " + check + (*dir_ / "broken.html").string(), *dir_ / "broken.txt");
+  const int broken = shell("sh " + check + shell_word(*dir_ / "broken.html"), *dir_ / "broken.txt");
   EXPECT_EQ(broken, 1) << read_text(*dir_ / "broken.txt");
   EXPECT_NE(read_text(*dir_ / "broken.txt").find("broken=1"), std::string::npos)
       << read_text(*dir_ / "broken.txt");
@@ -435,10 +439,10 @@ TEST_F(TinySweep, OpensInHeadlessChromiumAndABrokenImageFails) {
 // (shorter) and then a 0.03 tau one (longer).
 struct WindowSweeps {
   explicit WindowSweeps(const fs::path& dir)
-      : base(kScene + " --vary lubricant.number_ratio=0 " + kShort +
+      : base(kSceneArg + " --vary lubricant.number_ratio=0 " + kShort +
              " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"),
-        shorter(base + " --out " + (dir / "out").string() + " --set run.after_steady=0.015"),
-        longer(base + " --out " + (dir / "out").string() + " --set run.after_steady=0.03") {}
+        shorter(base + " --out " + shell_word(dir / "out") + " --set run.after_steady=0.015"),
+        longer(base + " --out " + shell_word(dir / "out") + " --set run.after_steady=0.03") {}
   std::string base, shorter, longer;
 };
 
@@ -456,7 +460,7 @@ TEST(Sweep, ALongerWindowLengthensAFinishedCaseInPlace) {
       << read_text(dir / "log2.txt");
   EXPECT_NEAR(at(summary_of(dir / "out" / kCase0), {"window", "to_time"}), 0.03, 1e-9);
 
-  const std::string at_once = base + " --out " + (dir / "once").string() + " --set run.after_steady=0.03";
+  const std::string at_once = base + " --out " + shell_word(dir / "once") + " --set run.after_steady=0.03";
   ASSERT_EQ(sweep(at_once, dir / "log3.txt"), 0) << read_text(dir / "log3.txt");
   const io::Json lengthened = summary_of(dir / "out" / kCase0), once = summary_of(dir / "once" / kCase0);
   EXPECT_EQ(at(lengthened, {"flow", "flow_rate_bulk", "mean"}), at(once, {"flow", "flow_rate_bulk", "mean"}));
@@ -476,8 +480,8 @@ TEST(Sweep, ALongerWindowLengthensAFinishedCaseInPlace) {
 // this case's trajectory and is analysed.
 TEST(Sweep, ATrajectoryOfOtherPhysicsIsRefusedAndLeftAsItIs) {
   const fs::path dir = scratch("other_physics");
-  const std::string base = kScene + " --vary lubricant.number_ratio=0" + kShort;
-  ASSERT_EQ(sweep(base + " --out " + (dir / "a").string(), dir / "a.txt"), 0) << read_text(dir / "a.txt");
+  const std::string base = kSceneArg + " --vary lubricant.number_ratio=0" + kShort;
+  ASSERT_EQ(sweep(base + " --out " + shell_word(dir / "a"), dir / "a.txt"), 0) << read_text(dir / "a.txt");
   const fs::path made = dir / "a" / kCase0 / "run.h5";
   const auto place = [&](const std::string& out) {
     fs::create_directories(dir / out / kCase0);
@@ -485,7 +489,7 @@ TEST(Sweep, ATrajectoryOfOtherPhysicsIsRefusedAndLeftAsItIs) {
     return dir / out / kCase0 / "run.h5";
   };
   const fs::path other = place("b");
-  ASSERT_EQ(sweep(base + " --set contact.poisson_ratio=0.25 --out " + (dir / "b").string(), dir / "b.txt"),
+  ASSERT_EQ(sweep(base + " --set contact.poisson_ratio=0.25 --out " + shell_word(dir / "b"), dir / "b.txt"),
             1);
   const std::string log = read_text(dir / "b.txt");
   EXPECT_NE(
@@ -498,7 +502,7 @@ TEST(Sweep, ATrajectoryOfOtherPhysicsIsRefusedAndLeftAsItIs) {
   EXPECT_FALSE(fs::exists(dir / "b" / kCase0 / "analysis"));
 
   place("c");
-  ASSERT_EQ(sweep(base + " --set run.max_overlap=0.3 --set run.check_every=7 --out " + (dir / "c").string(),
+  ASSERT_EQ(sweep(base + " --set run.max_overlap=0.3 --set run.check_every=7 --out " + shell_word(dir / "c"),
                   dir / "c.txt"),
             0)
       << read_text(dir / "c.txt");
@@ -535,7 +539,7 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
             std::string::npos)
       << read_text(dir / "log3.txt");
 
-  const std::string at_once = base + " --out " + (dir / "once").string() + " --set run.after_steady=0.03";
+  const std::string at_once = base + " --out " + shell_word(dir / "once") + " --set run.after_steady=0.03";
   ASSERT_EQ(sweep(at_once, dir / "log4.txt"), 0) << read_text(dir / "log4.txt");
   const io::Json carried = summary_of(case_dir), once = summary_of(dir / "once" / kCase0);
   EXPECT_EQ(carried.find("tool")->as_string(), "powderflow merge");
@@ -572,7 +576,7 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
   fs::create_directories(moved);
   fs::copy_file(kScene, moved / "demo.ini");
   std::string moved_args = longer;
-  moved_args.replace(moved_args.find(kScene), kScene.size(), (moved / "demo.ini").string());
+  moved_args.replace(moved_args.find(kSceneArg), kSceneArg.size(), shell_word(moved / "demo.ini"));
   ASSERT_EQ(sweep(moved_args, dir / "log7.txt"), 0) << read_text(dir / "log7.txt");
   EXPECT_NE(read_text(dir / "log7.txt").find(kCase0 + ": skipped (finished"), std::string::npos)
       << read_text(dir / "log7.txt");
@@ -590,10 +594,10 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
 TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   const fs::path dir = scratch("signal"), out = dir / "out";
   const WindowSweeps w(dir);
-  const std::string plan = kScene + " --vary lubricant.number_ratio=0,10" + kShort +
+  const std::string plan = kSceneArg + " --vary lubricant.number_ratio=0,10" + kShort +
                            " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set "
                            "run.steady_blocks=1 --out " +
-                           out.string() + " --set run.duration=1000";
+                           shell_word(out) + " --set run.duration=1000";
   const pid_t pid = start_sweep(plan + " --set run.after_steady=1000", dir / "first.txt");
   ASSERT_GE(pid, 0);
   // Signal once the steady window has frames (so the parked segment carries an analysis).
@@ -601,7 +605,7 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   // While it runs, --status times the run from its start line to run.h5's last write
   // (the log's clock has whole seconds: give it two).
   std::this_thread::sleep_for(std::chrono::milliseconds(2100));
-  ASSERT_EQ(sweep("--status " + out.string(), dir / "status0.txt"), 0) << read_text(dir / "status0.txt");
+  ASSERT_EQ(sweep("--status " + shell_word(out), dir / "status0.txt"), 0) << read_text(dir / "status0.txt");
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -635,7 +639,7 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
     has_segment_analysis |= fs::exists(e.path() / "summary.json");
   }
   EXPECT_TRUE(has_segment_analysis);
-  ASSERT_EQ(sweep("--status " + out.string(), dir / "status1.txt"), 0) << read_text(dir / "status1.txt");
+  ASSERT_EQ(sweep("--status " + shell_word(out), dir / "status1.txt"), 0) << read_text(dir / "status1.txt");
   const std::string parked = read_text(dir / "status1.txt");
   const io::Json first_record =
       io::Json::parse(read_text(out / kCase0 / "wall.json"), "wall.json after the stop");
@@ -715,11 +719,11 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   EXPECT_NE(report.find("| machine | – | " + stopped.find("machine")->as_string() + " |"), std::string::npos)
       << report.substr(row, 300);
   EXPECT_NE(stopped.find("machine")->as_string().find(" hardware threads"), std::string::npos);
-  ASSERT_EQ(sweep(w.base + " --out " + (dir / "once").string() + " --set run.duration=1000" + window.str(),
+  ASSERT_EQ(sweep(w.base + " --out " + shell_word(dir / "once") + " --set run.duration=1000" + window.str(),
                   dir / "third.txt"),
             0)
       << read_text(dir / "third.txt");
-  ASSERT_EQ(sweep("--status " + out.string(), dir / "status2.txt"), 0) << read_text(dir / "status2.txt");
+  ASSERT_EQ(sweep("--status " + shell_word(out), dir / "status2.txt"), 0) << read_text(dir / "status2.txt");
   const std::string finished = read_text(dir / "status2.txt");
   EXPECT_NE(finished.find(kCase0 + ": finished: run.h5 to t = "), std::string::npos) << finished;
   EXPECT_NE(finished.find("(carried: 2 segment analyses)"), std::string::npos) << finished;
@@ -741,7 +745,7 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
   };
   const std::string plan_moved = moved(read_text(out / "sweep.json"));
   std::ofstream(out / "sweep.json") << plan_moved;
-  ASSERT_EQ(sweep("--status " + out.string(), dir / "status3.txt"), 0) << read_text(dir / "status3.txt");
+  ASSERT_EQ(sweep("--status " + shell_word(out), dir / "status3.txt"), 0) << read_text(dir / "status3.txt");
   EXPECT_EQ(read_text(dir / "status3.txt"), moved(finished));
 }
 
@@ -752,9 +756,9 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
 TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
   const fs::path dir = scratch("pause"), out = dir / "out";
   const std::time_t started = std::time(nullptr);
-  const pid_t pid = start_sweep(
-      kScene + " --vary lubricant.number_ratio=0" + kShort + " --set run.duration=1000 --out " + out.string(),
-      dir / "run.txt");
+  const pid_t pid = start_sweep(kSceneArg + " --vary lubricant.number_ratio=0" + kShort +
+                                    " --set run.duration=1000 --out " + shell_word(out),
+                                dir / "run.txt");
   ASSERT_GE(pid, 0);
   const bool running = wait_for_frames(out / kCase0 / "run.h5", 2, [] { return true; });
   kill(pid, SIGSTOP);
@@ -762,7 +766,7 @@ TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
   kill(pid, SIGCONT);
   std::this_thread::sleep_for(std::chrono::seconds(1));
   // While it runs on, --status times it so far without the pause (sweep.log's pause line).
-  ASSERT_EQ(sweep("--status " + out.string(), dir / "running.txt"), 0) << read_text(dir / "running.txt");
+  ASSERT_EQ(sweep("--status " + shell_word(out), dir / "running.txt"), 0) << read_text(dir / "running.txt");
   const double since_start = std::difftime(std::time(nullptr), started);
   kill(pid, SIGTERM);
   int status = 0;
@@ -797,7 +801,7 @@ TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
                      std::to_string(static_cast<int>(std::round(paused))) + " s, not counted in the pace\n"),
             std::string::npos)
       << log;
-  ASSERT_EQ(sweep("--status " + out.string(), dir / "status.txt"), 0) << read_text(dir / "status.txt");
+  ASSERT_EQ(sweep("--status " + shell_word(out), dir / "status.txt"), 0) << read_text(dir / "status.txt");
   const std::string status_text = read_text(dir / "status.txt");
   const auto text = [](double x, int digits) {
     std::ostringstream t;
@@ -819,7 +823,8 @@ TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
 TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   ASSERT_EQ(status_, 0);
   const fs::path dir = scratch("resume"), killed = dir / "out";
-  const std::string args = kScene + " --vary lubricant.number_ratio=0,100 --out " + killed.string() + kShort;
+  const std::string args =
+      kSceneArg + " --vary lubricant.number_ratio=0,100 --out " + shell_word(killed) + kShort;
   const auto t0 = std::chrono::steady_clock::now();
   const pid_t pid = start_sweep(args, dir / "first.txt");
   ASSERT_GE(pid, 0);
@@ -889,10 +894,10 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
 TEST_F(TinySweep, CasesSideBySideGiveTheSameAnalyses) {
   ASSERT_EQ(status_, 0);
   const fs::path dir = scratch("jobs"), out = dir / "out";
-  ASSERT_EQ(
-      sweep(kScene + " --vary lubricant.number_ratio=0,10,100 --out " + out.string() + kShort + " --jobs 3",
-            dir / "log.txt"),
-      0)
+  ASSERT_EQ(sweep(kSceneArg + " --vary lubricant.number_ratio=0,10,100 --out " + shell_word(out) + kShort +
+                      " --jobs 3",
+                  dir / "log.txt"),
+            0)
       << read_text(dir / "log.txt");
   const std::string log = read_text(out / "sweep.log");
   const auto first_analysed = log.find(": analysed");
@@ -916,16 +921,17 @@ TEST_F(TinySweep, CasesSideBySideGiveTheSameAnalyses) {
 // Once every case is finished the same command gives the plain report.
 TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
   const fs::path dir = scratch("interim"), out = dir / "out", interim = out / "interim";
-  const std::string plan = kScene + " --vary lubricant.number_ratio=0,10,100" + kShort +
+  const std::string plan = kSceneArg + " --vary lubricant.number_ratio=0,10,100" + kShort +
                            " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set "
                            "run.steady_blocks=1 --out " +
-                           out.string();
+                           shell_word(out);
   const std::string longer = plan + " --set run.after_steady=0.03";
   ASSERT_EQ(sweep(longer + " --only 0", dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
-  EXPECT_NE(read_text(dir / "log1.txt").find("the report so far: powderflow sweep --interim " + out.string()),
-            std::string::npos)
+  EXPECT_NE(
+      read_text(dir / "log1.txt").find("the report so far: powderflow sweep --interim " + shell_word(out)),
+      std::string::npos)
       << read_text(dir / "log1.txt");
-  ASSERT_EQ(sweep("--interim " + out.string(), dir / "log1b.txt"), 0) << read_text(dir / "log1b.txt");
+  ASSERT_EQ(sweep("--interim " + shell_word(out), dir / "log1b.txt"), 0) << read_text(dir / "log1b.txt");
   // A shorter window finishes case 100 early; under the longer one it is unfinished: park it.
   ASSERT_EQ(sweep(plan + " --set run.after_steady=0.015 --only 100", dir / "log2.txt"), 0)
       << read_text(dir / "log2.txt");
@@ -945,14 +951,14 @@ TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
   EXPECT_NE(read_text(case100 / "scene.ini").find("after_steady = 0.03"), std::string::npos);
   ASSERT_TRUE(fs::exists(case100 / "analysis" / "summary.json"));
 
-  ASSERT_EQ(sweep("--interim " + out.string(), dir / "log4.txt"), 0) << read_text(dir / "log4.txt");
+  ASSERT_EQ(sweep("--interim " + shell_word(out), dir / "log4.txt"), 0) << read_text(dir / "log4.txt");
   EXPECT_NE(
       read_text(dir / "log4.txt")
           .find("not in the interim report: " + case10.filename().string() + " (not started (no scene.ini))"),
       std::string::npos)
       << read_text(dir / "log4.txt");
   EXPECT_FALSE(fs::exists(out / "report.md")) << "the sweep's own report waits for every case";
-  ASSERT_EQ(sweep("--status " + out.string(), dir / "status.txt"), 0) << read_text(dir / "status.txt");
+  ASSERT_EQ(sweep("--status " + shell_word(out), dir / "status.txt"), 0) << read_text(dir / "status.txt");
   EXPECT_NE(read_text(dir / "status.txt").find("interim report (as the folder stood"), std::string::npos)
       << read_text(dir / "status.txt");
   const std::string md = read_text(interim / "report.md");
@@ -984,7 +990,7 @@ TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
 
   // Everything finished: the same command writes the plain report's content.
   ASSERT_EQ(sweep(longer, dir / "log5.txt"), 0) << read_text(dir / "log5.txt");
-  ASSERT_EQ(sweep("--interim " + out.string(), dir / "log6.txt"), 0) << read_text(dir / "log6.txt");
+  ASSERT_EQ(sweep("--interim " + shell_word(out), dir / "log6.txt"), 0) << read_text(dir / "log6.txt");
   const std::string done = read_text(interim / "report.md");
   EXPECT_EQ(done.rfind("# Sweep report:", 0), 0u) << done.substr(0, 200);
   EXPECT_EQ(done.find("unfinished"), std::string::npos);
@@ -992,33 +998,34 @@ TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
 
   // sweep.json keeps the scene's absolute path; from a folder above the scene the
   // report's command names it from there, so it can be copied.
-  ASSERT_EQ(shell("cd " + std::string(POWDERFLOW_SOURCE_DIR) + " && " + POWDERFLOW_BINARY +
-                      " sweep --interim " + out.string(),
+  ASSERT_EQ(shell("cd " + shell_word(POWDERFLOW_SOURCE_DIR) + " && " + shell_word(POWDERFLOW_BINARY) +
+                      " sweep --interim " + shell_word(out),
                   dir / "log7.txt"),
             0)
       << read_text(dir / "log7.txt");
   EXPECT_NE(read_text(interim / "report.md").find("Made by `powderflow sweep examples/demo.ini --vary"),
             std::string::npos)
       << read_text(interim / "report.md").substr(0, 600);
-  EXPECT_NE(done.find("Made by `powderflow sweep " + kScene + " --vary"), std::string::npos)
+  EXPECT_NE(done.find("Made by `powderflow sweep " + kSceneArg + " --vary"), std::string::npos)
       << "from elsewhere the path stays absolute";
 }
 
 TEST(SweepArguments, InterimOfAFolderWithNothingAnalysedIsAClearError) {
   const fs::path dir = scratch("interim_bad"), out = dir / "out";
-  ASSERT_EQ(sweep(kScene + " --vary lubricant.number_ratio=0 --out " + out.string() + kShort + " --park",
-                  dir / "log1.txt"),
-            0)
+  ASSERT_EQ(
+      sweep(kSceneArg + " --vary lubricant.number_ratio=0 --out " + shell_word(out) + kShort + " --park",
+            dir / "log1.txt"),
+      0)
       << read_text(dir / "log1.txt");
-  EXPECT_EQ(sweep("--interim " + out.string(), dir / "log2.txt"), 1);
+  EXPECT_EQ(sweep("--interim " + shell_word(out), dir / "log2.txt"), 1);
   EXPECT_NE(read_text(dir / "log2.txt").find("out: no case to report yet (none finished or carried"),
             std::string::npos)
       << read_text(dir / "log2.txt");
-  EXPECT_EQ(sweep(kScene + " --interim " + out.string(), dir / "log3.txt"), 1);
+  EXPECT_EQ(sweep(kSceneArg + " --interim " + shell_word(out), dir / "log3.txt"), 1);
   EXPECT_NE(read_text(dir / "log3.txt").find("--interim DIR reads the plan from DIR/sweep.json"),
             std::string::npos)
       << read_text(dir / "log3.txt");
-  EXPECT_EQ(sweep("--interim " + out.string() + " --status " + out.string(), dir / "log4.txt"), 1);
+  EXPECT_EQ(sweep("--interim " + shell_word(out) + " --status " + shell_word(out), dir / "log4.txt"), 1);
   EXPECT_NE(read_text(dir / "log4.txt").find("give one of --ingest DIR, --status DIR and --interim DIR"),
             std::string::npos)
       << read_text(dir / "log4.txt");
@@ -1028,7 +1035,7 @@ TEST(SweepArguments, InterimOfAFolderWithNothingAnalysedIsAClearError) {
 // the run, which would be lost to the failure), naming the file and what was expected.
 TEST(SweepArguments, ABadWallRecordIsAClearErrorBeforeTheRun) {
   const fs::path dir = scratch("wall_bad"), out = dir / "out";
-  const std::string args = kScene + " --vary lubricant.number_ratio=0 --out " + out.string() + kShort;
+  const std::string args = kSceneArg + " --vary lubricant.number_ratio=0 --out " + shell_word(out) + kShort;
   ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
   const fs::path case_dir = out / kCase0;
   fs::remove(case_dir / "run.h5");
@@ -1053,11 +1060,11 @@ TEST(SweepArguments, ABadWallRecordIsAClearErrorBeforeTheRun) {
 // The demo with run.max_overlap=1e-9: it stops at 0.3976 tau when the bulk
 // lands on the bed, two frames past its last checkpoint, after its steady state.
 std::string stability_stop_plan(const std::string& duration, const fs::path& out) {
-  return kScene + " --vary lubricant.number_ratio=0" + kShort + " --set run.duration=" + duration +
+  return kSceneArg + " --vary lubricant.number_ratio=0" + kShort + " --set run.duration=" + duration +
          " --set run.max_overlap=1e-9 --set run.flush_every=3"
          " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set run.steady_blocks=1"
          " --out " +
-         out.string();
+         shell_word(out);
 }
 
 TEST(Sweep, AStabilityStopIsRecordedAndParkedAtItsCheckpoint) {
@@ -1175,7 +1182,7 @@ TEST(Sweep, AContinueSetTakesACasePastAStabilityStop) {
   ASSERT_EQ(sweep(plan, dir / "run4.txt"), 0) << read_text(dir / "run4.txt");
   EXPECT_NE(read_text(out / "sweep.log").find(kCase0 + ": skipped (finished"), std::string::npos)
       << read_text(out / "sweep.log");
-  ASSERT_EQ(sweep("--status " + out.string(), dir / "status.txt"), 0) << read_text(dir / "status.txt");
+  ASSERT_EQ(sweep("--status " + shell_word(out), dir / "status.txt"), 0) << read_text(dir / "status.txt");
   // Not kept: lengthened without it, the case continues with the plan's 1e-9 and stops again.
   ASSERT_EQ(sweep(plan + " --set run.duration=0.5", dir / "run5.txt"), 1) << read_text(dir / "run5.txt");
   EXPECT_EQ(failures().size(), 4u) << read_text(out / "sweep.log");
@@ -1189,7 +1196,7 @@ TEST(Sweep, AFailedCaseDoesNotStopTheOthers) {
     const fs::path dir = scratch("failed_case_" + std::to_string(jobs)), out = dir / "out";
     fs::create_directories(out / kCase0 / "carry");
     std::ofstream(out / kCase0 / "carry" / "checkpoint.h5") << "not an HDF5 file\n";
-    EXPECT_EQ(sweep(kScene + " --vary lubricant.number_ratio=0,100 --out " + out.string() + kShort +
+    EXPECT_EQ(sweep(kSceneArg + " --vary lubricant.number_ratio=0,100 --out " + shell_word(out) + kShort +
                         " --jobs " + std::to_string(jobs),
                     dir / "log.txt"),
               1)
@@ -1210,7 +1217,7 @@ void expect_clear_errors(const fs::path& dir, const std::map<std::string, std::s
                          const std::function<std::string(const std::string&)>& args) {
   for (const auto& [arg, message] : cases) {
     const fs::path out = dir / "out";
-    EXPECT_EQ(sweep(args(arg) + " --out " + out.string(), dir / "log.txt"), 1) << arg;
+    EXPECT_EQ(sweep(args(arg) + " --out " + shell_word(out), dir / "log.txt"), 1) << arg;
     const std::string log = read_text(dir / "log.txt");
     EXPECT_NE(log.find(message), std::string::npos) << arg << ": " << log;
     EXPECT_FALSE(fs::exists(out)) << arg << ": a rejected sweep must not create its folder";
@@ -1229,16 +1236,16 @@ TEST(SweepArguments, BadVaryIsAClearError) {
       {"lubricant.number_ratio=-5", "lubricant.number_ratio"},  // the scene's own validation
       {"lubricant.number_ratio=0 --jobs 0", "--jobs must be >= 1, got 0"},
   };
-  expect_clear_errors(dir, cases, [](const std::string& vary) { return kScene + " --vary " + vary; });
+  expect_clear_errors(dir, cases, [](const std::string& vary) { return kSceneArg + " --vary " + vary; });
 }
 
 TEST(SweepArguments, StatusOfAFolderWithoutAPlanIsAClearError) {
   const fs::path dir = scratch("status_bad");
-  EXPECT_EQ(sweep("--status " + (dir / "none").string(), dir / "log1.txt"), 1);
+  EXPECT_EQ(sweep("--status " + shell_word(dir / "none"), dir / "log1.txt"), 1);
   EXPECT_NE(read_text(dir / "log1.txt").find("none/sweep.json: not found (not a powderflow sweep folder?)"),
             std::string::npos)
       << read_text(dir / "log1.txt");
-  EXPECT_EQ(sweep(kScene + " --status " + dir.string(), dir / "log2.txt"), 1);
+  EXPECT_EQ(sweep(kSceneArg + " --status " + shell_word(dir), dir / "log2.txt"), 1);
   EXPECT_NE(read_text(dir / "log2.txt").find("--status DIR reads the plan from DIR/sweep.json"),
             std::string::npos)
       << read_text(dir / "log2.txt");
@@ -1253,7 +1260,7 @@ TEST(SweepArguments, BadOnlyIsAClearError) {
       {"100 --park", "--only selects cases to run: it does not go with --ingest, --park or --liggghts"},
   };
   expect_clear_errors(dir, cases, [](const std::string& only) {
-    return kScene + " --vary lubricant.number_ratio=0,100 --only " + only;
+    return kSceneArg + " --vary lubricant.number_ratio=0,100 --only " + only;
   });
 }
 
@@ -1269,7 +1276,7 @@ TEST(SweepArguments, BadContinueSetIsAClearError) {
       {"run.max_overlap=0.3 --park", "--continue-set applies to the cases a sweep continues"},
   };
   expect_clear_errors(dir, cases, [](const std::string& item) {
-    return kScene + " --vary lubricant.number_ratio=0 --continue-set " + item;
+    return kSceneArg + " --vary lubricant.number_ratio=0 --continue-set " + item;
   });
 }
 
@@ -1277,7 +1284,8 @@ TEST(SweepArguments, BadContinueSetIsAClearError) {
 // the report waits for every case, and the plain command then runs the rest.
 TEST(Sweep, OnlyRunsTheNamedCasesAndTheReportWaitsForTheRest) {
   const fs::path dir = scratch("only"), out = dir / "out";
-  const std::string args = kScene + " --vary lubricant.number_ratio=0,100 --out " + out.string() + kShort;
+  const std::string args =
+      kSceneArg + " --vary lubricant.number_ratio=0,100 --out " + shell_word(out) + kShort;
   ASSERT_EQ(sweep(args + " --only 1e2", dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
   EXPECT_TRUE(fs::exists(out / kCase100 / "analysis" / "summary.json"));
   EXPECT_FALSE(fs::exists(out / kCase0 / "run.h5"));
@@ -1298,7 +1306,7 @@ TEST(Sweep, OnlyRunsTheNamedCasesAndTheReportWaitsForTheRest) {
 // is another sweep.
 TEST(Sweep, AnAddedValueJoinsAFinishedSweep) {
   const fs::path dir = scratch("added"), out = dir / "out";
-  const std::string base = kScene + " --out " + out.string() + kShort;
+  const std::string base = kSceneArg + " --out " + shell_word(out) + kShort;
   ASSERT_EQ(sweep(base + " --vary lubricant.number_ratio=0", dir / "log1.txt"), 0)
       << read_text(dir / "log1.txt");
   ASSERT_TRUE(fs::exists(out / "report.md"));
@@ -1331,7 +1339,8 @@ TEST(SweepArguments, BadWithIsAClearError) {
       {"cohesion.lubricant-bed=10,x", "--with cohesion.lubricant-bed: 'x' is not a number"},
       {"cohesion.lubricant-bed=10,-20", "lubricant-bed"},  // the scene's own validation
   };
-  expect_clear_errors(dir, cases, [&](const std::string& with) { return kScene + vary + " --with " + with; });
+  expect_clear_errors(dir, cases,
+                      [&](const std::string& with) { return kSceneArg + vary + " --with " + with; });
 }
 
 // --with: a second key follows the varied one case by case (values may
@@ -1339,8 +1348,9 @@ TEST(SweepArguments, BadWithIsAClearError) {
 TEST(Sweep, WithSetsItsKeyAlongsideTheVariedOne) {
   const fs::path dir = scratch("with");
   const fs::path out = dir / "out";
-  const std::string args = kScene + " --vary cohesion.bulk-lubricant=1000,2000 --with cohesion.lubricant-bed=10,10" +
-                           " --with lubricant.heaviness=2.4,3 --out " + out.string() + kShort;
+  const std::string args = kSceneArg +
+                           " --vary cohesion.bulk-lubricant=1000,2000 --with cohesion.lubricant-bed=10,10" +
+                           " --with lubricant.heaviness=2.4,3 --out " + shell_word(out) + kShort;
   ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
   const std::map<std::string, std::vector<std::string>> expected = {
       {"case_cohesion.bulk-lubricant=1000", {"bulk-lubricant = 1000\n", "lubricant-bed = 10\n", "heaviness = 2.4\n"}},
@@ -1368,8 +1378,9 @@ TEST(Sweep, WithSetsItsKeyAlongsideTheVariedOne) {
 TEST(Sweep, FallenLubricantGetsAColumnOnlyWhenSomethingFell) {
   const fs::path dir = scratch("fallen");
   const fs::path out = dir / "out";
-  const std::string args =
-      kScene + " --vary lubricant.number_ratio=0,10 --set bed.backing_wall=false --out " + out.string() + kShort;
+  const std::string args = kSceneArg +
+                           " --vary lubricant.number_ratio=0,10 --set bed.backing_wall=false --out " +
+                           shell_word(out) + kShort;
   ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
   const std::string case10 = "case_lubricant.number_ratio=10";
   EXPECT_EQ(at(summary_of(out / case10), {"fallen", "mean"}), 0.0);
@@ -1506,7 +1517,7 @@ TEST(SweepLiggghts, DecksRunUnderMpirunAndIngestIntoTheReport) {
   // (under another name) to be ingested: the cases carry their own scene.ini.
   const fs::path scene = dir / "demo.ini";
   fs::copy_file(kScene, scene);
-  ASSERT_EQ(sweep(scene.string() + " --vary lubricant.number_ratio=0,10 --out " + exported.string() +
+  ASSERT_EQ(sweep(shell_word(scene) + " --vary lubricant.number_ratio=0,10 --out " + shell_word(exported) +
                       " --liggghts" + tiny,
                   dir / "export.txt"),
             0)
@@ -1522,21 +1533,22 @@ TEST(SweepLiggghts, DecksRunUnderMpirunAndIngestIntoTheReport) {
   }
 
   const std::string mpirun = "mpirun --allow-run-as-root --oversubscribe";
-  ASSERT_EQ(shell("MPIRUN='" + mpirun + "' NP=2 sh " + (out / "run_all.sh").string(), dir / "run_all.txt"), 0)
+  ASSERT_EQ(shell("MPIRUN='" + mpirun + "' NP=2 sh " + shell_word(out / "run_all.sh"), dir / "run_all.txt"),
+            0)
       << read_text(dir / "run_all.txt");
   // The array script, task 1, with a stand-in srun.
   fs::create_directories(dir / "bin");
   std::ofstream(dir / "bin" / "srun") << "#!/bin/sh\nexec " << mpirun << " -np 2 \"$@\"\n";
   fs::permissions(dir / "bin" / "srun", fs::perms::owner_all);
   const auto before = fs::last_write_time(out / "case_lubricant.number_ratio=10" / "dump.scene");
-  ASSERT_EQ(shell("PATH=" + (dir / "bin").string() + ":$PATH SLURM_ARRAY_TASK_ID=1 SLURM_SUBMIT_DIR=" +
-                      out.string() + " bash " + (out / "slurm_array.sh").string(),
+  ASSERT_EQ(shell("PATH=" + shell_word(dir / "bin") + ":$PATH SLURM_ARRAY_TASK_ID=1 SLURM_SUBMIT_DIR=" +
+                      shell_word(out) + " bash " + shell_word(out / "slurm_array.sh"),
                   dir / "slurm.txt"),
             0)
       << read_text(dir / "slurm.txt");
   EXPECT_NE(fs::last_write_time(out / "case_lubricant.number_ratio=10" / "dump.scene"), before);
 
-  ASSERT_EQ(sweep("--ingest " + out.string(), dir / "ingest.txt"), 0) << read_text(dir / "ingest.txt");
+  ASSERT_EQ(sweep("--ingest " + shell_word(out), dir / "ingest.txt"), 0) << read_text(dir / "ingest.txt");
   const std::string md = read_text(out / "report.md");
   for (const char* section : {"## Fig. 2", "## Fig. 3", "## Fig. 4", "## Comparison with the paper",
                               "LIGGGHTS (exported decks, dumps ingested)"}) {
@@ -1545,9 +1557,9 @@ TEST(SweepLiggghts, DecksRunUnderMpirunAndIngestIntoTheReport) {
   // The same tiny case in our engine: from the same settled state, 0.003 tau
   // later the two engines must agree on the flow rate and the coating.
   const fs::path ours = dir / "ours";
-  ASSERT_EQ(
-      sweep(kScene + " --vary lubricant.number_ratio=0,10 --out " + ours.string() + tiny, dir / "ours.txt"),
-      0)
+  ASSERT_EQ(sweep(kSceneArg + " --vary lubricant.number_ratio=0,10 --out " + shell_word(ours) + tiny,
+                  dir / "ours.txt"),
+            0)
       << read_text(dir / "ours.txt");
   for (const auto& c : {"case_lubricant.number_ratio=0", "case_lubricant.number_ratio=10"}) {
     const io::Json a = summary_of(out / c), b = summary_of(ours / c);

@@ -11,18 +11,21 @@
 #include <sstream>
 #include <string>
 
+#include "io/shell_word.h"
+
 namespace powderflow::apps_test {
 
 namespace fs = std::filesystem;
+using io::shell_word;
 
 // Exit status of `cmd` run by the shell, stdout and stderr to `log`; -1 when it did not exit.
 inline int shell(const std::string& cmd, const fs::path& log) {
-  const int status = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
+  const int status = std::system((cmd + " > " + shell_word(log) + " 2>&1").c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 inline int powderflow(const std::string& args, const fs::path& log) {
-  return shell(std::string(POWDERFLOW_BINARY) + " " + args, log);
+  return shell(shell_word(POWDERFLOW_BINARY) + " " + args, log);
 }
 
 inline std::string read_text(const fs::path& p) {
@@ -37,9 +40,10 @@ inline std::string build_tag() {
   return std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000);
 }
 
-// An empty folder TEMP/powderflow_<test>_test_<build>_<name>.
+// An empty folder TEMP/powderflow_<test>_test_<build> <name>: the space makes every command that
+// names a path in it quote that path (a checkout or TMPDIR may hold one).
 inline fs::path scratch(const std::string& test, const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("powderflow_" + test + "_test_" + build_tag() + "_" + name);
+  const auto dir = fs::temp_directory_path() / ("powderflow_" + test + "_test_" + build_tag() + " " + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -4,3 +4,4 @@ powderflow_add_test(h5md_writer_test LABEL unit SOURCES h5md_writer_test.cpp LIB
 powderflow_add_test(h5md_reader_test LABEL unit SOURCES h5md_reader_test.cpp LIBS powderflow::io hdf5::hdf5)
 powderflow_add_test(liggghts_dump_test LABEL unit SOURCES liggghts_dump_test.cpp LIBS powderflow::io ZLIB::ZLIB)
 powderflow_add_test(json_test LABEL unit SOURCES json_test.cpp LIBS powderflow::io)
+powderflow_add_test(shell_word_test LABEL unit SOURCES shell_word_test.cpp LIBS powderflow::io)

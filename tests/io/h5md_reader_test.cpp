@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "io/h5md_writer.h"
+#include "io/shell_word.h"
 #include "tests/io/h5md_test_frames.h"
 
 namespace powderflow::io {
@@ -167,7 +168,7 @@ TEST(H5mdReader, NewerMajorFormatVersion) {
 
 // Runs `powderflow info <path>`; returns stdout+stderr and sets the exit code.
 std::string run_info(const std::string& path, int& exit_code) {
-  const std::string command = std::string(POWDERFLOW_BINARY) + " info '" + path + "' 2>&1";
+  const std::string command = io::shell_word(POWDERFLOW_BINARY) + " info " + io::shell_word(path) + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   std::string out;
   char buf[4096];

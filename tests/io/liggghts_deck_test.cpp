@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "io/liggghts_dump.h"
+#include "io/shell_word.h"
 
 namespace io = powderflow::io;
 namespace fs = std::filesystem;
@@ -192,11 +193,12 @@ TEST(LiggghtsDeckFiles, NeverOverwritesWithoutForce) {
 // path after reporting the failure.
 fs::path run_deck(const io::Scene& scene, const io::Frame& frame, const io::LiggghtsDeckOptions& opt,
                   const std::string& tag, const std::string& launcher) {
-  const fs::path dir = fs::temp_directory_path() / ("pf_lg_" + std::to_string(::getpid()) + "_" + tag);
+  const fs::path dir = fs::temp_directory_path() /
+                       ("pf lg_" + std::to_string(::getpid()) + "_" + tag);  // a space: cd must quote it
   fs::create_directories(dir);
   io::write_liggghts_deck(scene, frame, (dir / "in.scene").string(), opt, true);
   const std::string cmd =
-      "cd " + dir.string() + " && " + launcher + " liggghts -in in.scene -log none > out.txt 2>&1";
+      "cd " + io::shell_word(dir) + " && " + launcher + " liggghts -in in.scene -log none > out.txt 2>&1";
   if (std::system(cmd.c_str()) != 0) {
     ADD_FAILURE() << "liggghts failed: " << cmd << "; see " << dir / "out.txt";
     return {};

@@ -17,6 +17,7 @@
 
 #include "io/h5md_reader.h"
 #include "io/h5md_writer.h"
+#include "io/shell_word.h"
 #include "sim/engine.h"
 #include "sim/scene_builder.h"
 #include "tests/sim/seed_scene.h"
@@ -26,9 +27,11 @@ namespace powderflow::sim {
 namespace {
 
 namespace fs = std::filesystem;
+using io::shell_word;
 
 fs::path temp_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("powderflow-chute-run-" + std::to_string(::getpid()));
+  // A space in the name: the command-line tests must quote their paths.
+  const fs::path dir = fs::temp_directory_path() / ("powderflow chute-run-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir;
 }
@@ -240,25 +243,26 @@ TEST(ChuteRun, ASmallerTimeStepAtARestartKeepsTheClock) {
 
 TEST(ChuteRun, CommandLineRunAndRestart) {
   const fs::path dir = temp_dir();
-  const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+  const std::string demo = shell_word(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini");
   const std::string common = " --quiet --set fill.settle_time=0.001 --set run.output_interval=0.001";
-  const std::string whole = (dir / "cli_whole.h5").string(), part = (dir / "cli_part.h5").string();
-  const std::string bin = POWDERFLOW_BINARY;
-  ASSERT_EQ(
-      std::system(
-          (bin + " run " + demo + " -o " + whole + common + " --set run.duration=0.003 > /dev/null").c_str()),
-      0);
-  ASSERT_EQ(
-      std::system(
-          (bin + " run " + demo + " -o " + part + common + " --set run.duration=0.001 > /dev/null").c_str()),
-      0);
-  EXPECT_NE(std::system((bin + " run " + demo + " -o " + part + common + " 2> /dev/null").c_str()), 0)
-      << "an existing file needs --force";
-  ASSERT_EQ(std::system(
-                (bin + " run --restart " + part + " --quiet --threads 2 --set run.duration=0.003 > /dev/null")
-                    .c_str()),
+  const fs::path whole = dir / "cli_whole.h5", part = dir / "cli_part.h5";
+  const std::string bin = shell_word(POWDERFLOW_BINARY);
+  ASSERT_EQ(std::system((bin + " run " + demo + " -o " + shell_word(whole) + common +
+                         " --set run.duration=0.003 > /dev/null")
+                            .c_str()),
             0);
-  expect_same_frames(whole, part);
+  ASSERT_EQ(std::system((bin + " run " + demo + " -o " + shell_word(part) + common +
+                         " --set run.duration=0.001 > /dev/null")
+                            .c_str()),
+            0);
+  EXPECT_NE(
+      std::system((bin + " run " + demo + " -o " + shell_word(part) + common + " 2> /dev/null").c_str()), 0)
+      << "an existing file needs --force";
+  ASSERT_EQ(std::system((bin + " run --restart " + shell_word(part) +
+                         " --quiet --threads 2 --set run.duration=0.003 > /dev/null")
+                            .c_str()),
+            0);
+  expect_same_frames(whole.string(), part.string());
   fs::remove_all(dir);
 }
 
@@ -305,16 +309,16 @@ TEST(ChuteRun, AStopRequestEndsAtTheNextFrameWithACheckpoint) {
 // A SIGSTOP pause before it is reported apart from the wall time.
 TEST(ChuteRun, SigtermStopsTheCommandAtAFrameItCanContinueFrom) {
   const fs::path dir = temp_dir();
-  const std::string demo = std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini";
+  const std::string demo = shell_word(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini");
   const fs::path out = dir / "term.h5", log = dir / "term.log", status = dir / "term.status",
                  report = dir / "term.stdout";
-  const std::string run = std::string(POWDERFLOW_BINARY) + " run " + demo + " -o " + out.string() +
+  const std::string run = shell_word(POWDERFLOW_BINARY) + " run " + demo + " -o " + shell_word(out) +
                           " --force --set fill.settle_time=0 --set run.output_interval=0.001"
                           " --set run.flush_every=1000 --set run.duration=100";
   // A background shell starts the run, records its pid, and its exit status once it ends.
   const fs::path pid = dir / "pid";
-  ASSERT_EQ(std::system(("(" + run + " > " + report.string() + " 2> " + log.string() + " & echo $! > " +
-                         pid.string() + "; wait $!; echo $? > " + status.string() + ") &")
+  ASSERT_EQ(std::system(("(" + run + " > " + shell_word(report) + " 2> " + shell_word(log) + " & echo $! > " +
+                         shell_word(pid) + "; wait $!; echo $? > " + shell_word(status) + ") &")
                             .c_str()),
             0);
   const auto read = [](const fs::path& p) {
@@ -326,11 +330,11 @@ TEST(ChuteRun, SigtermStopsTheCommandAtAFrameItCanContinueFrom) {
   for (int k = 0; k < 1200 && read(log).find("neighbour list") == std::string::npos; ++k) ::usleep(50000);
   ASSERT_NE(read(log).find("neighbour list"), std::string::npos) << read(log);
   // Stopped for 3 s first (as a session frees the cores): the summary says so.
-  ASSERT_EQ(std::system(("kill -STOP $(cat " + pid.string() + ") && sleep 3 && kill -CONT $(cat " +
-                         pid.string() + ") && sleep 0.5")
+  ASSERT_EQ(std::system(("kill -STOP $(cat " + shell_word(pid) + ") && sleep 3 && kill -CONT $(cat " +
+                         shell_word(pid) + ") && sleep 0.5")
                             .c_str()),
             0);
-  ASSERT_EQ(std::system(("kill -TERM $(cat " + pid.string() + ")").c_str()), 0);
+  ASSERT_EQ(std::system(("kill -TERM $(cat " + shell_word(pid) + ")").c_str()), 0);
   for (int k = 0; k < 1200 && read(status).empty(); ++k) ::usleep(50000);
   EXPECT_EQ(std::atoi(read(status).c_str()), 128 + SIGTERM) << read(log);
   EXPECT_NE(read(log).find("stopped by signal 15"), std::string::npos) << read(log);
@@ -345,7 +349,7 @@ TEST(ChuteRun, SigtermStopsTheCommandAtAFrameItCanContinueFrom) {
     ASSERT_GT(reader.num_frames(), 0u);
     EXPECT_EQ(reader.read_checkpoint().frame.step, reader.steps().back()) << "a checkpoint at the last frame";
   }
-  EXPECT_EQ(std::system((std::string(POWDERFLOW_BINARY) + " run --restart " + out.string() +
+  EXPECT_EQ(std::system((shell_word(POWDERFLOW_BINARY) + " run --restart " + shell_word(out) +
                          " --quiet --set run.duration=0.0001 > /dev/null 2>&1")
                             .c_str()),
             0)

@@ -16,24 +16,27 @@
 #include <filesystem>
 #include <fstream>
 
+#include "io/shell_word.h"
 #include "tests/viz/test_frames.h"
 
 namespace powderflow::viz {
 namespace {
 
 namespace fs = std::filesystem;
+using io::shell_word;
 using testing::make_frame;
 using testing::moved;
 
 int run(const std::string& args) {
-  const std::string command = std::string(POWDERFLOW_BINARY) + " export-vtk " + args;
+  const std::string command = shell_word(POWDERFLOW_BINARY) + " export-vtk " + args;
   return std::system(command.c_str());
 }
 
 class ExportVtk : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("powderflow_export_vtk_" + std::to_string(::getpid()) + "_" +
+    // A space in the name: the commands must quote their paths.
+    dir_ = fs::temp_directory_path() / ("powderflow export_vtk_" + std::to_string(::getpid()) + "_" +
                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
@@ -62,9 +65,9 @@ class ExportVtk : public ::testing::Test {
 TEST_F(ExportVtk, FrameRangeWithCoverageAndContacts) {
   std::ofstream(dir_ / "coverage.csv") << "frame,id,coverage\n1,10,0.5\n1,12,0.25\n3,10,0.75\n";
   std::ofstream(dir_ / "contacts.csv") << "frame,i,j,type\n1,10,12,pp\n3,10,11,pl\n3,10,12,pp\n";
-  ASSERT_EQ(run((dir_ / "run.h5").string() + " --out " + (dir_ / "vtk").string() +
-                " --frames 1:5 --every 2 --coverage " + (dir_ / "coverage.csv").string() + " --contacts " +
-                (dir_ / "contacts.csv").string()),
+  ASSERT_EQ(run(shell_word(dir_ / "run.h5") + " --out " + shell_word(dir_ / "vtk") +
+                " --frames 1:5 --every 2 --coverage " + shell_word(dir_ / "coverage.csv") + " --contacts " +
+                shell_word(dir_ / "contacts.csv")),
             0);
   // --frames 1:5 --every 2 selects frames 1 and 3.
   vtkNew<vtkXMLDataParser> parser;
@@ -101,8 +104,8 @@ TEST_F(ExportVtk, ReadsTheDirectoryAnalyzeContactsWrites) {
   fs::create_directories(dir_ / "analysis" / "contacts");
   std::ofstream(dir_ / "analysis" / "contacts" / ("contacts_" + std::to_string(frames_[2].step) + ".csv"))
       << "id_i,id_j,species_i,species_j,gap,overlap\n10,12,bulk,bulk,-0.001,1\n10,11,bulk,lubricant,0.01,0\n";
-  ASSERT_EQ(run((dir_ / "run.h5").string() + " --out " + (dir_ / "vtk").string() + " --contacts " +
-                (dir_ / "analysis" / "contacts").string() + " >/dev/null"),
+  ASSERT_EQ(run(shell_word(dir_ / "run.h5") + " --out " + shell_word(dir_ / "vtk") + " --contacts " +
+                shell_word(dir_ / "analysis" / "contacts") + " >/dev/null"),
             0);
   EXPECT_TRUE(fs::exists(dir_ / "vtk" / "particles_000004.vtp"));
   EXPECT_FALSE(fs::exists(dir_ / "vtk" / "contacts_000001.vtp"));
@@ -112,7 +115,7 @@ TEST_F(ExportVtk, ReadsTheDirectoryAnalyzeContactsWrites) {
 }
 
 TEST_F(ExportVtk, XdmfSidecarNextToTheTrajectory) {
-  ASSERT_EQ(run((dir_ / "run.h5").string() + " --xdmf"), 0);
+  ASSERT_EQ(run(shell_word(dir_ / "run.h5") + " --xdmf"), 0);
   vtkNew<vtkXMLDataParser> parser;
   parser->SetFileName((dir_ / "run.xmf").c_str());
   ASSERT_EQ(parser->Parse(), 1);
@@ -124,14 +127,15 @@ TEST_F(ExportVtk, XdmfSidecarNextToTheTrajectory) {
 
 TEST_F(ExportVtk, BadInputFailsWithAMessage) {
   // Each must exit 1 (a clear error), never crash.
-  EXPECT_EQ(WEXITSTATUS(run((dir_ / "missing.h5").string() + " --out " + dir_.string() + " 2>/dev/null")), 1);
-  EXPECT_EQ(WEXITSTATUS(run((dir_ / "run.h5").string() + " 2>/dev/null")), 1);  // nothing to do
-  EXPECT_EQ(
-      WEXITSTATUS(run((dir_ / "run.h5").string() + " --out " + dir_.string() + " --frames 7:9 2>/dev/null")),
-      1);
+  EXPECT_EQ(WEXITSTATUS(run(shell_word(dir_ / "missing.h5") + " --out " + shell_word(dir_) + " 2>/dev/null")),
+            1);
+  EXPECT_EQ(WEXITSTATUS(run(shell_word(dir_ / "run.h5") + " 2>/dev/null")), 1);  // nothing to do
+  EXPECT_EQ(WEXITSTATUS(run(shell_word(dir_ / "run.h5") + " --out " + shell_word(dir_) +
+                            " --frames 7:9 2>/dev/null")),
+            1);
   std::ofstream(dir_ / "bad.csv") << "frame,id,cover\n0,10,1\n";
-  EXPECT_EQ(WEXITSTATUS(run((dir_ / "run.h5").string() + " --out " + dir_.string() + " --coverage " +
-                            (dir_ / "bad.csv").string() + " 2>/dev/null")),
+  EXPECT_EQ(WEXITSTATUS(run(shell_word(dir_ / "run.h5") + " --out " + shell_word(dir_) + " --coverage " +
+                            shell_word(dir_ / "bad.csv") + " 2>/dev/null")),
             1);
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "io/shell_word.h"
 #include "tests/viz/image_probe.h"
 #include "tests/viz/test_frames.h"
 #include "viz/render.h"
@@ -15,19 +16,21 @@ namespace powderflow::viz {
 namespace {
 
 namespace fs = std::filesystem;
+using io::shell_word;
 using testing::ImageProbe;
 using testing::make_frame;
 using testing::moved;
 
 int run(const std::string& args) {
-  const std::string command = std::string(POWDERFLOW_BINARY) + " render " + args + " >/dev/null";
+  const std::string command = shell_word(POWDERFLOW_BINARY) + " render " + args + " >/dev/null";
   return WEXITSTATUS(std::system(command.c_str()));
 }
 
 class Render : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("powderflow_render_cmd_" + std::to_string(::getpid()) + "_" +
+    // A space in the name: the commands must quote their paths.
+    dir_ = fs::temp_directory_path() / ("powderflow render_cmd_" + std::to_string(::getpid()) + "_" +
                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
@@ -44,8 +47,8 @@ class Render : public ::testing::Test {
 
 TEST_F(Render, OneFrameWithCropAndSize) {
   // Without DISPLAY the program starts its own Xvfb.
-  ASSERT_EQ(run("--frame 1 --crop 0:4,0:3 --size 400x300 --no-time -o " + (dir_ / "snap.png").string() + " " +
-                (dir_ / "run.h5").string()),
+  ASSERT_EQ(run("--frame 1 --crop 0:4,0:3 --size 400x300 --no-time -o " + shell_word(dir_ / "snap.png") +
+                " " + shell_word(dir_ / "run.h5")),
             0);
   const ImageProbe image(dir_ / "snap.png");
   ASSERT_EQ(image.width(), 400);
@@ -56,8 +59,8 @@ TEST_F(Render, OneFrameWithCropAndSize) {
 }
 
 TEST_F(Render, SeriesIsNumberedFromOne) {
-  ASSERT_EQ(run("--frames 0:3 --every 2 --size 200x150 -o " + (dir_ / "snap.png").string() + " " +
-                (dir_ / "run.h5").string()),
+  ASSERT_EQ(run("--frames 0:3 --every 2 --size 200x150 -o " + shell_word(dir_ / "snap.png") + " " +
+                shell_word(dir_ / "run.h5")),
             0);
   EXPECT_TRUE(fs::exists(dir_ / "snap_0001.png"));
   EXPECT_TRUE(fs::exists(dir_ / "snap_0002.png"));
@@ -69,8 +72,8 @@ TEST_F(Render, ColoursByCoverageFromTheAnalysisCsv) {
   // the lubricant (id 11) has none and keeps its species colour.
   std::ofstream(dir_ / "coverage.csv") << "frame,id,coverage\n0,10,1.0\n1,10,0.0\n";
   ASSERT_EQ(run("--frame 0 --crop 0:4,0:3 --size 400x300 --color-by coverage --coverage " +
-                (dir_ / "coverage.csv").string() + " --no-time --no-scale-bar -o " +
-                (dir_ / "coverage.png").string() + " " + (dir_ / "run.h5").string()),
+                shell_word(dir_ / "coverage.csv") + " --no-time --no-scale-bar -o " +
+                shell_word(dir_ / "coverage.png") + " " + shell_word(dir_ / "run.h5")),
             0);
   const ImageProbe image(dir_ / "coverage.png");
   // The scene is the left (1 - kColorBarFraction) of the image; the crop is
@@ -88,12 +91,12 @@ TEST_F(Render, ColoursByCoverageFromTheAnalysisCsv) {
 }
 
 TEST_F(Render, BadOptionsFailWithAMessage) {
-  const std::string traj = (dir_ / "run.h5").string();
+  const std::string traj = shell_word(dir_ / "run.h5");
   EXPECT_EQ(run(traj + " --size 400 2>/dev/null"), 1);
   EXPECT_EQ(run(traj + " --crop 1:0,0:1 2>/dev/null"), 1);
   EXPECT_EQ(run(traj + " --color-by coverage 2>/dev/null"), 1);
   EXPECT_EQ(run(traj + " --frame 9 2>/dev/null"), 1);
-  EXPECT_EQ(run((dir_ / "none.h5").string() + " 2>/dev/null"), 1);
+  EXPECT_EQ(run(shell_word(dir_ / "none.h5") + " 2>/dev/null"), 1);
 }
 
 }  // namespace
