@@ -92,6 +92,10 @@ TEST(ExportLiggghts, ARestartedDeckContinuesTheTrajectoryFromItsCheckpoint) {
   EXPECT_NE(read_text(dir / "export.txt").find("--dt 1e-05 --species-map 1=bulk,2=lubricant,3=bed"),
             std::string::npos)
       << read_text(dir / "export.txt");
+  // The folder's path holds a space: the command to copy names it as one shell word.
+  EXPECT_NE(read_text(dir / "export.txt").find("run:  cd " + shell_word(lg) + " && liggghts -in in.scene\n"),
+            std::string::npos)
+      << read_text(dir / "export.txt");
   const auto atoms = data_positions(lg / "data.scene");
   ASSERT_EQ(atoms.size(), state.particles.size()) << "the backing wall keeps every particle";
   for (std::size_t i = 0; i < state.particles.size(); ++i) {
