@@ -19,8 +19,9 @@ asan_exclude='^XzRenderer\.|^Render\.|^MemoryLimit\.EstimateBoundsTheMeasuredPea
 cmake -S . -B build-asan -DPOWDERFLOW_SANITIZE=ON -DPOWDERFLOW_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" >/dev/null
 cmake --build build-asan -j"$(nproc)" --target unit_and_verification_tests
+# The suppressions path in quotes: the sanitizers split their options at spaces (a checkout may hold one).
 (cd build-asan &&
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  LSAN_OPTIONS=suppressions="$PWD/../tests/lsan.supp" \
+  LSAN_OPTIONS="suppressions=\"$PWD/../tests/lsan.supp\"" \
   ctest --output-on-failure -j"$(nproc)" -L 'unit|verification' -E "$asan_exclude")

@@ -339,7 +339,8 @@ TEST(ChuteRun, SigtermStopsTheCommandAtAFrameItCanContinueFrom) {
   EXPECT_EQ(std::atoi(read(status).c_str()), 128 + SIGTERM) << read(log);
   EXPECT_NE(read(log).find("stopped by signal 15"), std::string::npos) << read(log);
   // The path holds a space: the command to copy names it as one shell word.
-  EXPECT_NE(read(log).find("continue with powderflow run --restart " + shell_word(out) + "\n"), std::string::npos)
+  EXPECT_NE(read(log).find("continue with powderflow run --restart " + shell_word(out) + "\n"),
+            std::string::npos)
       << read(log);
   const std::string summary = read(report);
   const auto paused_at = summary.find(" s, of it ");
