@@ -2,48 +2,28 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <numbers>
 #include <sstream>
 
 #include "io/h5md_writer.h"
 #include "io/json.h"
 #include "io/scene.h"
-#include "io/shell_word.h"
+#include "tests/apps/shell_program.h"
 
 namespace powderflow {
 namespace {
 
 namespace fs = std::filesystem;
+using apps_test::read_text;
 using io::shell_word;
 constexpr double kPi = std::numbers::pi;
 
-fs::path scratch(const std::string& name) {
-  // Per build: two checkouts testing at once must not share it. The space makes the commands
-  // quote their paths (a checkout or TMPDIR may hold one).
-  const auto dir = fs::temp_directory_path() /
-                   ("powderflow_analyze_test_" +
-                    std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000) + " " + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+apps_test::Scratch scratch(const std::string& name) { return {"analyze", name}; }
 
 int analyze(const std::string& args, const fs::path& log) {
-  const std::string cmd =
-      shell_word(POWDERFLOW_BINARY) + " analyze " + args + " > " + shell_word(log) + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return apps_test::powderflow("analyze " + args, log);
 }
 
 io::Json summary(const fs::path& dir) {
@@ -291,10 +271,7 @@ TEST(AnalyzeCommand, StationarityComparesTheWindowsHalves) {
 }
 
 int powderflow_run(const std::string& args, const fs::path& log) {
-  const std::string cmd =
-      shell_word(POWDERFLOW_BINARY) + " run " + args + " --quiet > " + shell_word(log) + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return apps_test::powderflow("run " + args + " --quiet", log);
 }
 
 // A run carried in segment files (powderflow run --restart A -o B, with a

@@ -2,4 +2,5 @@
 powderflow_add_test(apps_cmd_sweep_test LABEL regression SOURCES cmd_sweep_test.cpp LIBS powderflow::io)
 powderflow_add_test(apps_cmd_merge_test LABEL regression SOURCES cmd_merge_test.cpp LIBS powderflow::io)
 powderflow_add_test(apps_cmd_export_liggghts_test LABEL regression SOURCES cmd_export_liggghts_test.cpp LIBS powderflow::io)
+powderflow_add_test(apps_shell_program_test LABEL unit SOURCES shell_program_test.cpp LIBS powderflow::io)
 powderflow_add_test(apps_pause_meter_test LABEL unit SOURCES pause_meter_test.cpp ${PROJECT_SOURCE_DIR}/apps/pause_meter.cpp LIBS powderflow::io)

@@ -37,7 +37,7 @@ using apps_test::powderflow;
 using apps_test::read_text;
 using apps_test::shell;
 
-fs::path scratch(const std::string& name) { return apps_test::scratch("export", name); }
+apps_test::Scratch scratch(const std::string& name) { return {"export", name}; }
 
 bool have_liggghts() { return std::system("command -v liggghts >/dev/null 2>&1") == 0; }
 
@@ -73,7 +73,8 @@ double mean_bulk_vx(const io::Frame& f) {
 }
 
 TEST(ExportLiggghts, ARestartedDeckContinuesTheTrajectoryFromItsCheckpoint) {
-  const fs::path dir = scratch("restart"), lg = dir / "lg";
+  const auto dir = scratch("restart");
+  const fs::path lg = dir / "lg";
   ASSERT_EQ(powderflow("run " + kScene + " -o " + shell_word(dir / "run.h5") + kSettled, dir / "run.txt"), 0)
       << read_text(dir / "run.txt");
   const io::Checkpoint cp = io::H5mdReader((dir / "run.h5").string()).read_checkpoint();
@@ -144,11 +145,10 @@ TEST(ExportLiggghts, ARestartedDeckContinuesTheTrajectoryFromItsCheckpoint) {
             << ", LIGGGHTS " << by_contacts_liggghts << "\n";
   EXPECT_GT(std::abs(by_contacts_ours), 0.05 * free_fall) << "a contact effect this test can see";
   EXPECT_NEAR(by_contacts_liggghts, by_contacts_ours, 0.05 * std::abs(by_contacts_ours));
-  fs::remove_all(dir);
 }
 
 TEST(ExportLiggghtsArguments, ARestartThatCannotContinueIsAClearError) {
-  const fs::path dir = scratch("restart_bad");
+  const auto dir = scratch("restart_bad");
   ASSERT_EQ(powderflow("run " + kScene + " -o " + shell_word(dir / "run.h5") + kShort, dir / "run.txt"), 0)
       << read_text(dir / "run.txt");
   const std::string restart =

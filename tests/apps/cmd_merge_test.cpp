@@ -2,14 +2,12 @@
 // checkpoint-only copy), each segment analysed on its own, merged by
 // `powderflow merge`, against one analysis of the uninterrupted run.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iomanip>
 #include <map>
 #include <optional>
@@ -81,12 +79,7 @@ void expect_same_means(const fs::path& whole, const fs::path& merged, const std:
 }
 
 TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
-  // Per build: two checkouts testing at once must not share it; a space, as apps_test::scratch.
-  const fs::path dir =
-      fs::temp_directory_path() /
-      ("powderflow merge_test_" + std::to_string(std::hash<std::string>{}(POWDERFLOW_BINARY) % 1000000));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const apps_test::Scratch dir("merge", "segments");
   const auto log = dir / "log";
   const std::string demo = shell_word(std::string(POWDERFLOW_SOURCE_DIR) + "/examples/demo.ini");
   const std::string common = " --quiet --set fill.settle_time=0.001 --set run.output_interval=0.0005";
@@ -249,7 +242,6 @@ TEST(MergeCommand, SegmentAnalysesMergeToTheAnalysisOfTheWholeRun) {
   fs::remove(dir / "part_a" / "instants.csv");
   EXPECT_EQ(powderflow("merge " + path("part_a") + " " + path("seg1_a") + " -o " + path("old"), log), 1);
   EXPECT_NE(read_text(log).find("instants.csv: missing"), std::string::npos) << read_text(log);
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -46,7 +46,7 @@ const std::string kShort =
     " --set fill.settle_time=0.02 --set run.duration=0.04 --set run.output_interval=0.005 --set "
     "run.flush_every=1";
 
-fs::path scratch(const std::string& name) { return apps_test::scratch("sweep", name); }
+apps_test::Scratch scratch(const std::string& name) { return {"sweep", name}; }
 
 // Run from the log's (scratch) folder, which no source tree lies below: the report names the scene
 // relative to the working folder when it lies below it, so a test launched from the source root
@@ -479,7 +479,7 @@ TEST(Sweep, ALongerWindowLengthensAFinishedCaseInPlace) {
 // file is left as it was; one that differs in the stability checks only is
 // this case's trajectory and is analysed.
 TEST(Sweep, ATrajectoryOfOtherPhysicsIsRefusedAndLeftAsItIs) {
-  const fs::path dir = scratch("other_physics");
+  const auto dir = scratch("other_physics");
   const std::string base = kSceneArg + " --vary lubricant.number_ratio=0" + kShort;
   ASSERT_EQ(sweep(base + " --out " + shell_word(dir / "a"), dir / "a.txt"), 0) << read_text(dir / "a.txt");
   const fs::path made = dir / "a" / kCase0 / "run.h5";
@@ -592,7 +592,8 @@ TEST(Sweep, AParkedCaseContinuesOnAnotherMachineToTheSameAnalysis) {
 // written), the next case does not start, and the sweep exits 128 + 15. The
 // same command continues it to exactly the analysis of the case run at once.
 TEST(Sweep, ASignalledSweepParksItsRunningCase) {
-  const fs::path dir = scratch("signal"), out = dir / "out";
+  const auto dir = scratch("signal");
+  const fs::path out = dir / "out";
   const WindowSweeps w(dir);
   const std::string plan = kSceneArg + " --vary lubricant.number_ratio=0,10" + kShort +
                            " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set "
@@ -754,7 +755,8 @@ TEST(Sweep, ASignalledSweepParksItsRunningCase) {
 // it, and --status leaves it out of the case's wall time and of the pace it
 // times the rest by, both while the run goes on and after it stopped.
 TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
-  const fs::path dir = scratch("pause"), out = dir / "out";
+  const auto dir = scratch("pause");
+  const fs::path out = dir / "out";
   const std::time_t started = std::time(nullptr);
   const pid_t pid = start_sweep(kSceneArg + " --vary lubricant.number_ratio=0" + kShort +
                                     " --set run.duration=1000 --out " + shell_word(out),
@@ -822,7 +824,8 @@ TEST(Sweep, APausedRunIsTimedWithoutItsPause) {
 
 TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
   ASSERT_EQ(status_, 0);
-  const fs::path dir = scratch("resume"), killed = dir / "out";
+  const auto dir = scratch("resume");
+  const fs::path killed = dir / "out";
   const std::string args =
       kSceneArg + " --vary lubricant.number_ratio=0,100 --out " + shell_word(killed) + kShort;
   const auto t0 = std::chrono::steady_clock::now();
@@ -893,7 +896,8 @@ TEST_F(TinySweep, KilledSweepResumesWithoutRerunningFinishedCases) {
 // analysed) and give the analyses of the one-after-another sweep, bit for bit.
 TEST_F(TinySweep, CasesSideBySideGiveTheSameAnalyses) {
   ASSERT_EQ(status_, 0);
-  const fs::path dir = scratch("jobs"), out = dir / "out";
+  const auto dir = scratch("jobs");
+  const fs::path out = dir / "out";
   ASSERT_EQ(sweep(kSceneArg + " --vary lubricant.number_ratio=0,10,100 --out " + shell_word(out) + kShort +
                       " --jobs 3",
                   dir / "log.txt"),
@@ -920,7 +924,8 @@ TEST_F(TinySweep, CasesSideBySideGiveTheSameAnalyses) {
 // case not started left out and named; the sweep's own report is not written.
 // Once every case is finished the same command gives the plain report.
 TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
-  const fs::path dir = scratch("interim"), out = dir / "out", interim = out / "interim";
+  const auto dir = scratch("interim");
+  const fs::path out = dir / "out", interim = out / "interim";
   const std::string plan = kSceneArg + " --vary lubricant.number_ratio=0,10,100" + kShort +
                            " --set run.steady_window=0.005 --set run.steady_tolerance=0.99 --set "
                            "run.steady_blocks=1 --out " +
@@ -1011,7 +1016,8 @@ TEST(Sweep, AnInterimReportShowsCarriedCasesAsMergedSoFar) {
 }
 
 TEST(SweepArguments, InterimOfAFolderWithNothingAnalysedIsAClearError) {
-  const fs::path dir = scratch("interim_bad"), out = dir / "out";
+  const auto dir = scratch("interim_bad");
+  const fs::path out = dir / "out";
   ASSERT_EQ(
       sweep(kSceneArg + " --vary lubricant.number_ratio=0 --out " + shell_word(out) + kShort + " --park",
             dir / "log1.txt"),
@@ -1034,7 +1040,8 @@ TEST(SweepArguments, InterimOfAFolderWithNothingAnalysedIsAClearError) {
 // A case's wall.json that is not a record stops that case before it runs (not after
 // the run, which would be lost to the failure), naming the file and what was expected.
 TEST(SweepArguments, ABadWallRecordIsAClearErrorBeforeTheRun) {
-  const fs::path dir = scratch("wall_bad"), out = dir / "out";
+  const auto dir = scratch("wall_bad");
+  const fs::path out = dir / "out";
   const std::string args = kSceneArg + " --vary lubricant.number_ratio=0 --out " + shell_word(out) + kShort;
   ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
   const fs::path case_dir = out / kCase0;
@@ -1068,7 +1075,8 @@ std::string stability_stop_plan(const std::string& duration, const fs::path& out
 }
 
 TEST(Sweep, AStabilityStopIsRecordedAndParkedAtItsCheckpoint) {
-  const fs::path dir = scratch("stability_stop"), out = dir / "out";
+  const auto dir = scratch("stability_stop");
+  const fs::path out = dir / "out";
   const std::string plan = stability_stop_plan("1000", out);
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(sweep(plan, dir / "run.txt"), 1) << read_text(dir / "run.txt");
@@ -1111,7 +1119,8 @@ TEST(Sweep, AStabilityStopIsRecordedAndParkedAtItsCheckpoint) {
 // before its first checkpoint); --continue-set run.max_overlap takes the case
 // past it for that command only, and the plain command then finds it finished.
 TEST(Sweep, AContinueSetTakesACasePastAStabilityStop) {
-  const fs::path dir = scratch("continue_set"), out = dir / "out";
+  const auto dir = scratch("continue_set");
+  const fs::path out = dir / "out";
   const std::string plan = stability_stop_plan("0.45", out);
   const auto failures = [&] {
     std::vector<std::string> lines;
@@ -1193,7 +1202,8 @@ TEST(Sweep, AContinueSetTakesACasePastAStabilityStop) {
 // naming the failed case: one after another and side by side.
 TEST(Sweep, AFailedCaseDoesNotStopTheOthers) {
   for (const int jobs : {1, 2}) {
-    const fs::path dir = scratch("failed_case_" + std::to_string(jobs)), out = dir / "out";
+    const auto dir = scratch("failed_case_" + std::to_string(jobs));
+    const fs::path out = dir / "out";
     fs::create_directories(out / kCase0 / "carry");
     std::ofstream(out / kCase0 / "carry" / "checkpoint.h5") << "not an HDF5 file\n";
     EXPECT_EQ(sweep(kSceneArg + " --vary lubricant.number_ratio=0,100 --out " + shell_word(out) + kShort +
@@ -1225,7 +1235,7 @@ void expect_clear_errors(const fs::path& dir, const std::map<std::string, std::s
 }
 
 TEST(SweepArguments, BadVaryIsAClearError) {
-  const fs::path dir = scratch("bad");
+  const auto dir = scratch("bad");
   const std::map<std::string, std::string> cases = {
       {"lubricant.nmber_ratio=0,100", "unknown scene key 'lubricant.nmber_ratio'"},
       {"lubricant.number_ratio=0,abc", "'abc' is not a number"},
@@ -1240,7 +1250,7 @@ TEST(SweepArguments, BadVaryIsAClearError) {
 }
 
 TEST(SweepArguments, StatusOfAFolderWithoutAPlanIsAClearError) {
-  const fs::path dir = scratch("status_bad");
+  const auto dir = scratch("status_bad");
   EXPECT_EQ(sweep("--status " + shell_word(dir / "none"), dir / "log1.txt"), 1);
   EXPECT_NE(read_text(dir / "log1.txt").find("none/sweep.json: not found (not a powderflow sweep folder?)"),
             std::string::npos)
@@ -1252,7 +1262,7 @@ TEST(SweepArguments, StatusOfAFolderWithoutAPlanIsAClearError) {
 }
 
 TEST(SweepArguments, BadOnlyIsAClearError) {
-  const fs::path dir = scratch("bad_only");
+  const auto dir = scratch("bad_only");
   const std::map<std::string, std::string> cases = {
       {"50", "--only: 50 is not a value of --vary lubricant.number_ratio=0,100"},
       {"100,x", "--only lubricant.number_ratio: 'x' is not a number"},
@@ -1265,7 +1275,7 @@ TEST(SweepArguments, BadOnlyIsAClearError) {
 }
 
 TEST(SweepArguments, BadContinueSetIsAClearError) {
-  const fs::path dir = scratch("bad_continue_set");
+  const auto dir = scratch("bad_continue_set");
   const std::map<std::string, std::string> cases = {
       {"run.time_step=2e-5",
        "--continue-set run.time_step=2e-5: expected KEY=VALUE with KEY run.max_overlap or run.check_every"},
@@ -1283,7 +1293,8 @@ TEST(SweepArguments, BadContinueSetIsAClearError) {
 // --only runs the named cases of the plan and leaves the others as they are;
 // the report waits for every case, and the plain command then runs the rest.
 TEST(Sweep, OnlyRunsTheNamedCasesAndTheReportWaitsForTheRest) {
-  const fs::path dir = scratch("only"), out = dir / "out";
+  const auto dir = scratch("only");
+  const fs::path out = dir / "out";
   const std::string args =
       kSceneArg + " --vary lubricant.number_ratio=0,100 --out " + shell_word(out) + kShort;
   ASSERT_EQ(sweep(args + " --only 1e2", dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
@@ -1305,7 +1316,8 @@ TEST(Sweep, OnlyRunsTheNamedCasesAndTheReportWaitsForTheRest) {
 // skipped, the new one runs, and the report gains it. Dropping a planned value
 // is another sweep.
 TEST(Sweep, AnAddedValueJoinsAFinishedSweep) {
-  const fs::path dir = scratch("added"), out = dir / "out";
+  const auto dir = scratch("added");
+  const fs::path out = dir / "out";
   const std::string base = kSceneArg + " --out " + shell_word(out) + kShort;
   ASSERT_EQ(sweep(base + " --vary lubricant.number_ratio=0", dir / "log1.txt"), 0)
       << read_text(dir / "log1.txt");
@@ -1329,7 +1341,7 @@ TEST(Sweep, AnAddedValueJoinsAFinishedSweep) {
 }
 
 TEST(SweepArguments, BadWithIsAClearError) {
-  const fs::path dir = scratch("bad_with");
+  const auto dir = scratch("bad_with");
   const std::string vary = " --vary cohesion.bulk-lubricant=1000,2000";
   const std::map<std::string, std::string> cases = {
       {"cohesion.lubricant-bed=10", "1 values, expected one per --vary value (2)"},
@@ -1346,7 +1358,7 @@ TEST(SweepArguments, BadWithIsAClearError) {
 // --with: a second key follows the varied one case by case (values may
 // repeat); the plan, the report's command line and a rerun all know it.
 TEST(Sweep, WithSetsItsKeyAlongsideTheVariedOne) {
-  const fs::path dir = scratch("with");
+  const auto dir = scratch("with");
   const fs::path out = dir / "out";
   const std::string args = kSceneArg +
                            " --vary cohesion.bulk-lubricant=1000,2000 --with cohesion.lubricant-bed=10,10" +
@@ -1376,7 +1388,7 @@ TEST(Sweep, WithSetsItsKeyAlongsideTheVariedOne) {
 // cannot drain in test time, so a finished case's summary is given a count:
 // the sweep skips its run and rebuilds the report from the summaries.
 TEST(Sweep, FallenLubricantGetsAColumnOnlyWhenSomethingFell) {
-  const fs::path dir = scratch("fallen");
+  const auto dir = scratch("fallen");
   const fs::path out = dir / "out";
   const std::string args = kSceneArg +
                            " --vary lubricant.number_ratio=0,10 --set bed.backing_wall=false --out " +
@@ -1436,7 +1448,7 @@ void ramp_column(const fs::path& instants, const std::string& column, double fir
 // loss only fills the coverage table's column. The demo's N_r = 10 case holds
 // 24 bulk and 240 lubricant particles.
 TEST(Sweep, ADrainingCaseIsNamedWithTheNumberRatioItKeeps) {
-  const fs::path dir = scratch("draining");
+  const auto dir = scratch("draining");
   const fs::path out = dir / "out";
   const std::string args = two_dense_cases(out) + " --set bed.backing_wall=false";
   ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
@@ -1478,7 +1490,7 @@ TEST(Sweep, ADrainingCaseIsNamedWithTheNumberRatioItKeeps) {
 // re-entered over the window. A tiny case cannot drain in test time, so the
 // column is ramped (0 -> 60 of 240) and the report rebuilt.
 TEST(Sweep, ARecyclingCaseSaysHowMuchPassedThroughTheBed) {
-  const fs::path dir = scratch("recycled");
+  const auto dir = scratch("recycled");
   const fs::path out = dir / "out";
   const std::string args = two_dense_cases(out) + " --set bed.backing_wall=false --set bed.drain=recycle";
   ASSERT_EQ(sweep(args, dir / "log1.txt"), 0) << read_text(dir / "log1.txt");
@@ -1509,7 +1521,8 @@ TEST(SweepLiggghts, DecksRunUnderMpirunAndIngestIntoTheReport) {
     GTEST_SKIP()
         << "liggghts or mpirun not installed (apt-get install --no-install-recommends liggghts openmpi-bin)";
   }
-  const fs::path dir = scratch("liggghts"), exported = dir / "exported", out = dir / "out";
+  const auto dir = scratch("liggghts");
+  const fs::path exported = dir / "exported", out = dir / "out";
   // 300 steps of flow, a dump every 50.
   const std::string tiny =
       " --set fill.settle_time=0.01 --set run.duration=0.003 --set run.output_interval=0.0005";

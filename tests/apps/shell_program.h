@@ -2,14 +2,17 @@
 // log file, and a scratch folder per build (two checkouts testing at once must not share one).
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <sstream>
 #include <string>
+#include <system_error>
 
 #include "io/shell_word.h"
 
@@ -41,12 +44,33 @@ inline std::string build_tag() {
 }
 
 // An empty folder TEMP/powderflow_<test>_test_<build> <name>: the space makes every command that
-// names a path in it quote that path (a checkout or TMPDIR may hold one).
-inline fs::path scratch(const std::string& test, const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("powderflow_" + test + "_test_" + build_tag() + " " + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+// names a path in it quote that path (a checkout or TMPDIR may hold one). Removed when the test that
+// made it passed (a suite run leaves ~150 MB otherwise); kept, and named, when it failed.
+class Scratch {
+ public:
+  Scratch(const std::string& test, const std::string& name)
+      : dir_(fs::temp_directory_path() / ("powderflow_" + test + "_test_" + build_tag() + " " + name)) {
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  ~Scratch() {
+    if (::testing::Test::HasFailure()) {
+      std::cerr << "kept for inspection: " << dir_ << "\n";
+      return;
+    }
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
+  }
+  Scratch(const Scratch&) = delete;
+  Scratch& operator=(const Scratch&) = delete;
+
+  // Only a named Scratch converts: `fs::path dir = scratch(...)` would remove the folder at once.
+  operator const fs::path&() const& { return dir_; }
+  operator const fs::path&() const&& = delete;
+  fs::path operator/(const fs::path& rest) const { return dir_ / rest; }
+
+ private:
+  fs::path dir_;
+};
 
 }  // namespace powderflow::apps_test

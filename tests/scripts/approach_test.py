@@ -5,6 +5,7 @@ line is named by file and line."""
 import importlib.util
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -28,6 +29,7 @@ def windows_text(v_of_t, edges, holdup=19.0):
 class Approach(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.mkdtemp(prefix="approach_test_")
+        self.addCleanup(shutil.rmtree, self.dir, ignore_errors=True)
 
     def run_script(self, text, *args):
         path = os.path.join(self.dir, "windows.txt")

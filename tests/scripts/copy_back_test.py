@@ -4,6 +4,7 @@ and checkpoint come back, its trajectories and in-flight writes do not, both fol
 in time order, the committed scene path stays, and a case whose run is in flight changes nothing."""
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -21,6 +22,7 @@ def write(path, text):
 class CopyBack(unittest.TestCase):
     def setUp(self):
         self.root = pathlib.Path(tempfile.mkdtemp(prefix="copy_back_test_"))
+        self.addCleanup(shutil.rmtree, self.root, ignore_errors=True)
         self.scratch, self.main = self.root / "scratch", self.root / "main"
         s = self.scratch / CASE
         write(s / "carry" / "checkpoint.h5", "checkpoint at 200 tau")

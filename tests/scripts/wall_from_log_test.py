@@ -4,6 +4,7 @@ killed and parked later are timed as logged (the last to its park line), a run s
 and an existing wall.json is never replaced."""
 import json
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -25,6 +26,7 @@ LOG = f"""2026-01-01T10:00:00Z {A}: running
 class WallFromLog(unittest.TestCase):
     def setUp(self):
         self.dir = pathlib.Path(tempfile.mkdtemp(prefix="wall_from_log_test_"))
+        self.addCleanup(shutil.rmtree, self.dir, ignore_errors=True)
         (self.dir / "sweep.log").write_text(LOG)
         for case in (A, B):
             (self.dir / case).mkdir()

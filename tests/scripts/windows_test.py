@@ -4,6 +4,7 @@ printed ratios, the least-squares acceleration of a linear velocity, and the dra
 at each window's end (printed only where the trajectory records them)."""
 import os
 import re
+import shutil
 import stat
 import subprocess
 import sys
@@ -39,6 +40,7 @@ with open(os.path.join(out, "instants.csv"), "w") as f:
 class Windows(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.mkdtemp(prefix="windows_test_")
+        self.addCleanup(shutil.rmtree, self.dir, ignore_errors=True)
         self.fake = os.path.join(self.dir, "powderflow")
         with open(self.fake, "w") as f:
             f.write(FAKE_ANALYZE)
