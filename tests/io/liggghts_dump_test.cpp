@@ -9,6 +9,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "tests/io/h5md_test_frames.h"
+
 namespace powderflow::io {
 namespace {
 
@@ -21,8 +23,14 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
+// This process's folder for the edited dumps, removed when it exits.
+const test::TempDir& scratch() {
+  static const test::TempDir dir("dump_test");
+  return dir;
+}
+
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto path = (std::filesystem::temp_directory_path() / ("powderflow_dump_test_" + name)).string();
+  const auto path = scratch().file(name);
   std::ofstream(path) << text;
   return path;
 }
@@ -169,7 +177,7 @@ TEST(LiggghtsDump, TruncatedLastFrameIsDroppedWithAWarning) {
 
 TEST(LiggghtsDump, TruncatedGzipIsDroppedToo) {
   const std::string text = read_text(kDataDir + "dump.tiny");
-  const auto gz_path = (std::filesystem::temp_directory_path() / "powderflow_dump_test_cut.gz").string();
+  const auto gz_path = scratch().file("cut.gz");
   gzFile out = gzopen(gz_path.c_str(), "wb");
   ASSERT_NE(out, nullptr);
   gzwrite(out, text.data(), static_cast<unsigned>(text.size()));
