@@ -1,5 +1,6 @@
-// The powderflow program run through the shell for the apps/ end-to-end tests: its output to a
-// log file, and a scratch folder per build (two checkouts testing at once must not share one).
+// The powderflow program run through the shell for the end-to-end command tests (apps/, analyze):
+// its output to a log file, and a scratch folder per build (two checkouts testing at once must not
+// share one).
 #pragma once
 
 #include <gtest/gtest.h>
