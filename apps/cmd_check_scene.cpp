@@ -20,10 +20,7 @@ int cmd_check_scene(const Args& args) {
   const po::variables_map& vm = *parsed;
   if (vm.count("keys")) {
     std::cout << "| key | unit | default | allowed | meaning |\n| --- | --- | --- | --- | --- |\n";
-    for (const auto& k : io::scene_keys()) {
-      std::cout << "| `" << k.key << "` | " << k.unit << " | " << (k.default_value.empty() ? "required" : k.default_value)
-                << " | " << k.allowed << " | " << k.description << " |\n";
-    }
+    for (const auto& k : io::scene_keys()) std::cout << io::markdown_row(k);
     return 0;
   }
   if (path.empty()) throw std::runtime_error("expected a scene file: powderflow check-scene SCENE.ini");

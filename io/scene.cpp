@@ -228,9 +228,10 @@ std::vector<KeyDef> make_keys() {
     add(real_key_at(sec + ".polydispersity", "-", is_bulk ? "0.15" : "0", Range{0, 1, false, true},
                     "relative spread of diameters: half-width for uniform, standard deviation for gaussian",
                     [m = member](Scene& s) -> double& { return (s.*m).polydispersity; }));
-    add(choice_key<SizeDistribution>(sec + ".distribution", SizeDistribution::kUniform, distributions,
-                                     "diameter distribution (gaussian is truncated at +-2 sigma)",
-                                     [m = member](Scene& s) -> SizeDistribution& { return (s.*m).distribution; }));
+    add(choice_key<SizeDistribution>(
+        sec + ".distribution", SizeDistribution::kUniform, distributions,
+        "diameter distribution (gaussian is truncated at +-3 sigma)",
+        [m = member](Scene& s) -> SizeDistribution& { return (s.*m).distribution; }));
   }
   add(real_key_at("bulk.density", "m_p/d_p^3", format_double(6 / M_PI), kPositive,
                   "bulk material density; 6/pi makes a d_p sphere weigh m_p",
@@ -361,12 +362,15 @@ std::vector<KeyDef> make_keys() {
                    "steady state tests the means of this many equal spans of the window against the band "
                    "(1 = every kinetic-energy sample, the paper's literal rule)",
                    &Scene::steady_blocks));
-  add(int_key<std::int64_t>("run.check_every", "steps", 100, 1, 1'000'000'000,
-                            "steps between stability checks (NaN, overlap, energy growth)",
-                            [](Scene& s) -> std::int64_t& { return s.check_every; }));
-  add(real_key("run.max_overlap", "-", 0.2, Range{0, 1, true, false},
-               "largest overlap allowed, as a fraction of the smaller radius, before the run stops",
-               &Scene::max_overlap));
+  add(int_key<std::int64_t>(
+      "run.check_every", "steps", 100, 1, 1'000'000'000,
+      "steps between the NaN, box and energy-growth checks (run.max_overlap is checked every step)",
+      [](Scene& s) -> std::int64_t& { return s.check_every; }));
+  add(real_key(
+      "run.max_overlap", "-", 0.2, Range{0, 1, true, false},
+      "largest overlap allowed, as a fraction of the smaller radius, before the run stops (a squeeze "
+      "in a fast flow can pass it physically: docs/physics.md \"Stability checks\")",
+      &Scene::max_overlap));
   return keys;
 }
 
@@ -414,13 +418,20 @@ void validate_consistency(const Scene& s, const std::string& src, const std::str
   if (s.lubricant.diameter >= s.bulk.diameter) {
     fail("lubricant.diameter", "expected smaller than bulk.diameter (" + format_double(s.bulk.diameter) + ")");
   }
+  for (auto [key, spec] :
+       {std::pair{"bulk.polydispersity", &s.bulk}, std::pair{"lubricant.polydispersity", &s.lubricant}}) {
+    if (spec->smallest_diameter() <= 0) {
+      fail(key, "expected < 1/3 with a gaussian distribution (cut at +-3 sigma, every diameter > 0), got " +
+                    format_double(spec->polydispersity));
+    }
+  }
   for (auto [key, length] : {std::pair{"box.length_x", s.length_x}, std::pair{"box.length_y", s.length_y}}) {
     const double cells = length / s.bed_spacing;
     if (std::abs(cells - std::round(cells)) > 1e-9 || std::round(cells) < 3) {
       fail(key, "expected a multiple (>= 3) of bed.spacing = " + format_double(s.bed_spacing) + ", got " +
                     format_double(length));
     }
-    if (length < 2 * s.bulk.diameter * (1 + s.bulk.polydispersity)) {
+    if (length < 2 * s.bulk.largest_diameter()) {
       fail(key, "expected at least two largest bulk diameters");
     }
   }
@@ -434,6 +445,11 @@ void validate_consistency(const Scene& s, const std::string& src, const std::str
 }
 
 }  // namespace
+
+std::string markdown_row(const SceneKey& k) {
+  return "| `" + k.key + "` | " + k.unit + " | " + (k.default_value.empty() ? "required" : k.default_value) +
+         " | " + k.allowed + " | " + k.description + " |\n";
+}
 
 const std::vector<SceneKey>& scene_keys() {
   static const std::vector<SceneKey> docs = [] {

@@ -30,12 +30,22 @@ struct PairMaterial {
   double rolling_friction = 0.0;  // CDT rolling-friction coefficient mu_r, >= 0 (0 = none)
 };
 
+// A gaussian diameter distribution is cut at this many standard deviations.
+inline constexpr double kGaussianCutSigmas = 3.0;
+
 struct SpeciesSpec {
   double diameter = 1.0;        // mean diameter, d_p
   double polydispersity = 0.0;  // relative half-width (uniform) or std (gaussian)
   SizeDistribution distribution = SizeDistribution::kUniform;
   double density = 0.0;         // m_p / d_p^3, derived for the lubricant
   std::int64_t count = 0;
+
+  // How far a diameter may lie from the mean, relative to it: p (uniform) or 3 p (gaussian).
+  double spread() const {
+    return distribution == SizeDistribution::kGaussian ? kGaussianCutSigmas * polydispersity : polydispersity;
+  }
+  double smallest_diameter() const { return diameter * (1.0 - spread()); }
+  double largest_diameter() const { return diameter * (1.0 + spread()); }
 };
 
 struct Scene {
@@ -122,6 +132,8 @@ struct SceneKey {
   std::string key, unit, default_value, allowed, description;
 };
 const std::vector<SceneKey>& scene_keys();
+// The key's row of docs/scene-format.md's table ("| `key` | unit | default | allowed | meaning |\n").
+std::string markdown_row(const SceneKey& key);
 
 std::string pair_name(int a, int b);  // "bulk-lubricant", ...
 

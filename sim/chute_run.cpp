@@ -55,7 +55,7 @@ void report_startup(const Engine& e, const io::Scene& scene, const RunOptions& o
   // The square hole of a simple cubic bed has radius sqrt(2)/2 pitch - r_bed.
   const double hole = std::sqrt(0.5) * scene.bed_spacing - 0.5 * scene.bed_diameter;
   if (!scene.bed_backing_wall && scene.lubricant.count > 0 &&
-      0.5 * scene.lubricant.diameter * (1.0 - scene.lubricant.polydispersity) < hole) {
+      0.5 * scene.lubricant.smallest_diameter() < hole) {
     const std::string fits =
         "bed.backing_wall is off and lubricant (r = " + std::to_string(0.5 * scene.lubricant.diameter) +
         ") fits through the bed's holes (radius " + std::to_string(hole) +

@@ -19,15 +19,15 @@ double sphere_mass(double diameter, double density) {
   return density * std::numbers::pi / 6.0 * diameter * diameter * diameter;
 }
 
-// Diameters d (1 + p U(-1, 1)) or d (1 + p N(0, 1)) cut at 3 sigma (and > 0).
+// Diameters d (1 + p U(-1, 1)) or d (1 + p N(0, 1)) cut at io::kGaussianCutSigmas; the scene keeps
+// the cut's smallest diameter positive.
 double draw_diameter(const io::SpeciesSpec& spec, Random& rng) {
   if (spec.distribution == io::SizeDistribution::kUniform) {
     return spec.diameter * (1.0 + spec.polydispersity * (2.0 * rng.uniform() - 1.0));
   }
   for (;;) {
     const double z = rng.normal();
-    const double d = spec.diameter * (1.0 + spec.polydispersity * z);
-    if (std::abs(z) <= 3.0 && d > 0.0) return d;
+    if (std::abs(z) <= io::kGaussianCutSigmas) return spec.diameter * (1.0 + spec.polydispersity * z);
   }
 }
 

@@ -59,12 +59,6 @@ double sjkr_equilibrium_overlap(const PairLaw& law, double r_i, double r_j) {
 
 namespace {
 
-double smallest_diameter(const io::SpeciesSpec& s) {
-  // The scene's gaussian is truncated at +-2 sigma.
-  const double spread = s.distribution == io::SizeDistribution::kGaussian ? 2.0 : 1.0;
-  return s.diameter * (1.0 - spread * s.polydispersity);
-}
-
 struct Partner {
   std::string name;
   int species;          // law species code
@@ -83,7 +77,7 @@ TimestepReport estimate_timestep(const io::Scene& scene, double speed) {
   for (int s : {io::kBulk, io::kLubricant}) {
     const io::SpeciesSpec& spec = s == io::kBulk ? scene.bulk : scene.lubricant;
     if (spec.count == 0) continue;
-    const double d_min = smallest_diameter(spec);
+    const double d_min = spec.smallest_diameter();
     const double m_min = spec.density * std::numbers::pi / 6.0 * d_min * d_min * d_min;
     mobile.push_back({io::kSpeciesNames[s], s, 0.5 * d_min, m_min, 0.5 * spec.diameter});
     report.species.push_back(

@@ -184,6 +184,28 @@ INSTANTIATE_TEST_SUITE_P(
                       InvalidValue{"^diameter = 0.1$", "diameter = 2", "lubricant.diameter"},
                       InvalidValue{"^lubricant-bed = 8e4$", "lubricant-bed = -1", "cohesion.lubricant-bed"}));
 
+TEST(Scene, DiameterBoundsFollowTheDistribution) {
+  io::SpeciesSpec spec;
+  spec.diameter = 2.0;
+  spec.polydispersity = 0.1;
+  EXPECT_DOUBLE_EQ(spec.smallest_diameter(), 1.8);  // uniform: d (1 -+ p)
+  EXPECT_DOUBLE_EQ(spec.largest_diameter(), 2.2);
+  spec.distribution = io::SizeDistribution::kGaussian;
+  EXPECT_DOUBLE_EQ(spec.smallest_diameter(), 2.0 * (1 - io::kGaussianCutSigmas * 0.1));
+  EXPECT_DOUBLE_EQ(spec.largest_diameter(), 2.0 * (1 + io::kGaussianCutSigmas * 0.1));
+}
+
+TEST(SceneRejects, GaussianSpreadThatReachesZeroDiameter) {
+  const std::string text = seed_with("^polydispersity = 0.15$", "polydispersity = 0.34");
+  const SceneError e = expect_error(text, {"bulk.distribution=gaussian"});
+  EXPECT_EQ(e.key(), "bulk.polydispersity");
+  EXPECT_EQ(e.line(), line_of(text, "polydispersity = 0.34"));
+  EXPECT_NE(std::string(e.what()).find("expected < 1/3 with a gaussian"), std::string::npos) << e.what();
+  EXPECT_NO_THROW(parse_scene(text, "uniform.ini"));  // 0.34 is fine as a uniform half-width
+  EXPECT_NO_THROW(parse_scene(seed_with("^polydispersity = 0.15$", "polydispersity = 0.33"), "ok.ini",
+                              {"bulk.distribution=gaussian"}));
+}
+
 TEST(SceneRejects, DuplicateKey) {
   const SceneError e = expect_error(seed_with("^seed = 1$", "seed = 1\nseed = 2"));
   EXPECT_EQ(e.key(), "scene.seed");
@@ -198,12 +220,14 @@ TEST(SceneRejects, BadOverrides) {
   EXPECT_THROW(parse_scene(text, "x", {"no-equals-sign"}), SceneError);
 }
 
-TEST(SceneDocs, EveryKeyIsDocumentedWithUnitAndDefault) {
+TEST(SceneDocs, EveryKeyIsDocumentedAsTheCodeDescribesIt) {
+  // The whole row `powderflow check-scene --keys` prints: unit, default, allowed range and meaning.
   const std::string docs = read_text(std::string(POWDERFLOW_SOURCE_DIR) + "/docs/scene-format.md");
   ASSERT_FALSE(docs.empty());
   for (const auto& k : io::scene_keys()) {
-    const std::string row = "| `" + k.key + "` | " + k.unit + " | " +
-                            (k.default_value.empty() ? "required" : k.default_value) + " |";
-    EXPECT_NE(docs.find(row), std::string::npos) << "docs/scene-format.md lacks or misstates " << k.key;
+    const std::string row = io::markdown_row(k);
+    EXPECT_NE(docs.find(row), std::string::npos)
+        << "docs/scene-format.md lacks or misstates " << k.key << "; the code's row:\n"
+        << row;
   }
 }

@@ -119,5 +119,23 @@ TEST(BuildChute, RandomPlacementPutsLubricantInTheFreeSpace) {
   EXPECT_EQ(f.particles.size(), 12u + 20u + 200u);
 }
 
+TEST(BuildChute, GaussianDiametersFillTheCutTheTimeStepAssumes) {
+  // 400 draws of N(0, 1) leave |z| > 2 about 18 times (none with probability ~1e-8), so a cut
+  // tighter than the 3 sigma of SpeciesSpec::smallest_diameter() (which bounds the time step) fails.
+  io::Scene s = small_scene(400, 0);
+  s.bulk.distribution = io::SizeDistribution::kGaussian;
+  s.bulk.polydispersity = 0.1;
+  const io::ParticleArrays& a = build_chute(s).particles;
+  std::size_t beyond_two_sigma = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a.species[i] != io::kBulk) continue;
+    const double d = 2 * a.radius[i];
+    EXPECT_GE(d, s.bulk.smallest_diameter() - 1e-12);
+    EXPECT_LE(d, s.bulk.largest_diameter() + 1e-12);
+    beyond_two_sigma += std::abs(d - 1.0) > 2 * 0.1 ? 1 : 0;
+  }
+  EXPECT_GT(beyond_two_sigma, 0u);
+}
+
 }  // namespace
 }  // namespace powderflow::sim

@@ -115,5 +115,19 @@ TEST(Timestep, ReportCoversEveryPairIncludingCrossPairs) {
   EXPECT_EQ(estimate_timestep(no_lub, 1.0).pairs.size(), 3u);  // bulk-bulk, bulk-bed, bulk-wall
 }
 
+TEST(Timestep, GaussianSizesAreBoundedAtTheirCut) {
+  // sim::build_chute cuts a gaussian at io::kGaussianCutSigmas = 3: at p = 0.1 the smallest bulk
+  // particle is d = 0.7, the contact time's bound, not the 2-sigma 0.8.
+  io::Scene s = test::seed_scene();
+  s.bulk.distribution = io::SizeDistribution::kGaussian;
+  s.bulk.polydispersity = 0.1;
+  const TimestepReport rep = estimate_timestep(s, 1.0);
+  const auto bb =
+      std::find_if(rep.pairs.begin(), rep.pairs.end(), [](auto& p) { return p.pair == "bulk-bulk"; });
+  ASSERT_NE(bb, rep.pairs.end());
+  EXPECT_NEAR(bb->m_eff, 0.5 * std::pow(0.7, 3), 1e-12);
+  EXPECT_NEAR(rep.species[0].radius, 0.35, 1e-15);
+}
+
 }  // namespace
 }  // namespace powderflow::sim
